@@ -1,0 +1,1 @@
+//! Per-frame analysis: contacts, pose correction and DOF indices of one frame.

@@ -1,0 +1,1 @@
+//! Contact detection between a held polyhedron and its environment.

@@ -1,0 +1,1 @@
+//! Model import: STEP, OBJ and STL files to triangle meshes.

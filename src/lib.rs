@@ -1,0 +1,19 @@
+//! apo: robot assembly programming by demonstration.
+//!
+//! The pipeline, in the order data flows through it:
+//!
+//! ```text
+//! observe ──▶ geom ──▶ contact ──▶ dof
+//! (scene,     (polyhedra,  (VF/FV/EE rows,     (maintaining / detaching /
+//!  poses)      poses)       singular groups,    constraining indices)
+//!                           pose correction)
+//! ```
+//!
+//! Library code returns typed errors (all [`miette::Diagnostic`]s) and never prints;
+//! only the `apo` binary renders them.
+
+pub mod analysis;
+pub mod contact;
+pub mod dof;
+pub mod geom;
+pub mod observe;
