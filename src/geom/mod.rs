@@ -3,6 +3,7 @@
 
 pub mod import;
 mod polyhedron;
+pub mod shapes;
 
 pub use polyhedron::{Edge, Face, GeometryError, Polyhedron};
 
