@@ -1,0 +1,167 @@
+//! Pose correction: project a noisy pose onto the contact surface, so that the detected contacts
+//! hold exactly (Gauss–Newton on the contact gaps, minimal-norm steps), dropping contacts that no
+//! pose near the observed one can satisfy together with the others.
+
+use super::detect::evaluate;
+use super::{ContactKind, ContactSet, Feature, PlacedHeld};
+use crate::geom::{na, Point, Polyhedron, Pose, Vector};
+
+type Pair = (ContactKind, Feature, Feature);
+
+/// The outcome of correcting one pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Correction {
+    pub pose: Pose,
+    /// Feature pairs that hold exactly at `pose`.
+    pub kept: Vec<Pair>,
+    /// Feature pairs that could not be satisfied with the rest, worst first.
+    pub dropped: Vec<Pair>,
+}
+
+/// Limits of the correction, in scene units and radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CorrectionLimits {
+    /// A contact holds when its gap is below this.
+    pub residual: f64,
+    /// Corrections that move the held frame's origin further than this are rejected.
+    pub max_translation: f64,
+    pub max_rotation: f64,
+}
+
+impl CorrectionLimits {
+    /// Limits that suit a detection tolerance: exact to a thousandth of it, moving at most three
+    /// tolerances and 10°.
+    pub fn for_tolerance(tolerance: f64) -> CorrectionLimits {
+        CorrectionLimits {
+            residual: tolerance * 1e-3,
+            max_translation: tolerance * 3.0,
+            max_rotation: 10f64.to_radians(),
+        }
+    }
+}
+
+const ITERATIONS: usize = 60;
+/// Levenberg–Marquardt damping, relative to the mean squared singular value of the contact rows.
+const DAMPING: f64 = 2.5e-3;
+
+/// Corrects `pose` so that every contact of `contacts` has zero gap, dropping the contacts that
+/// cannot all hold at once (the one with the largest residual first).
+pub fn correct(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    pose: &Pose,
+    contacts: &ContactSet,
+    limits: &CorrectionLimits,
+) -> Correction {
+    let mut pairs: Vec<Pair> = contacts.contacts.iter().map(|c| c.pair()).collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut dropped = Vec::new();
+    loop {
+        match solve(held, env, pose, &pairs, limits) {
+            Solve::Converged(corrected) => {
+                return Correction {
+                    pose: corrected,
+                    kept: pairs,
+                    dropped,
+                }
+            }
+            Solve::Worst(i) => dropped.push(pairs.remove(i)),
+        }
+    }
+}
+
+enum Solve {
+    Converged(Pose),
+    /// Index of the pair with the largest residual.
+    Worst(usize),
+}
+
+fn solve(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    start: &Pose,
+    pairs: &[Pair],
+    limits: &CorrectionLimits,
+) -> Solve {
+    if pairs.is_empty() {
+        return Solve::Converged(*start);
+    }
+    let mut pose = *start;
+    let mut gaps = vec![0.0; pairs.len()];
+    let mut first_gaps = Vec::new();
+    let mut first_centre = Point::origin();
+    for iteration in 0..ITERATIONS {
+        let placed = PlacedHeld::new(held, &pose);
+        let mut rows: Vec<(Point, na::Unit<Vector>)> = Vec::with_capacity(pairs.len());
+        for (i, &(kind, h, e)) in pairs.iter().enumerate() {
+            match evaluate(&placed, env, kind, h, e) {
+                Some(c) => {
+                    gaps[i] = c.gap;
+                    rows.push((c.point, c.normal));
+                }
+                // The pair lost its geometry (edges turned parallel): it cannot be kept.
+                None => return Solve::Worst(i),
+            }
+        }
+        let centre = rows.iter().map(|(p, _)| p.coords).sum::<Vector>() / rows.len() as f64;
+        if iteration == 0 {
+            first_gaps = gaps.clone();
+            first_centre = Point::from(centre);
+        }
+        if gaps.iter().all(|g| g.abs() <= limits.residual * 1e-3) {
+            break;
+        }
+        let scale = rows
+            .iter()
+            .map(|(p, _)| (p.coords - centre).norm())
+            .fold(0.0, f64::max)
+            .max(limits.residual);
+        // Damped normal equations: directions that the contacts constrain only weakly (through
+        // noise-tilted normals) would otherwise drift far; damping keeps them still.
+        let mut normal_matrix = na::Matrix6::<f64>::zeros();
+        let mut gradient = na::Vector6::<f64>::zeros();
+        for ((p, n), gap) in rows.iter().zip(&gaps) {
+            let moment = (p.coords - centre).cross(n) / scale;
+            let row = na::Vector6::new(n.x, n.y, n.z, moment.x, moment.y, moment.z);
+            normal_matrix += row * row.transpose();
+            gradient -= row * *gap;
+        }
+        let damping = normal_matrix.trace() * DAMPING / 6.0;
+        normal_matrix += na::Matrix6::identity() * damping.max(f64::MIN_POSITIVE);
+        let Some(step) = normal_matrix.cholesky().map(|c| c.solve(&gradient)) else {
+            return Solve::Worst(worst(&gaps));
+        };
+        let v = Vector::new(step[0], step[1], step[2]);
+        let w = Vector::new(step[3], step[4], step[5]) / scale;
+        let about_centre = na::Translation3::from(centre + v)
+            * na::UnitQuaternion::from_scaled_axis(w)
+            * na::Translation3::from(-centre);
+        pose = about_centre * pose;
+        if v.norm() <= limits.residual * 1e-4 && w.norm() * scale <= limits.residual * 1e-4 {
+            break;
+        }
+    }
+    let placed = PlacedHeld::new(held, &pose);
+    for (i, &(kind, h, e)) in pairs.iter().enumerate() {
+        gaps[i] = evaluate(&placed, env, kind, h, e).map_or(f64::INFINITY, |c| c.gap);
+    }
+    // How far the correction moved the contacts: large moves mean an inconsistent set, and the
+    // contact that was furthest from holding is the one to give up.
+    let moved = pose * start.inverse();
+    let too_far = (moved * first_centre - first_centre).norm() > limits.max_translation
+        || moved.rotation.angle() > limits.max_rotation;
+    if too_far {
+        Solve::Worst(worst(&first_gaps))
+    } else if gaps.iter().any(|g| g.abs() > limits.residual) {
+        Solve::Worst(worst(&gaps))
+    } else {
+        Solve::Converged(pose)
+    }
+}
+
+fn worst(gaps: &[f64]) -> usize {
+    (0..gaps.len())
+        .max_by(|&a, &b| gaps[a].abs().total_cmp(&gaps[b].abs()))
+        .unwrap_or(0)
+}

@@ -1,0 +1,422 @@
+//! The detection pass: singular groups first (a held vertex on an environment vertex or convex
+//! edge, an environment vertex on a held convex edge), then the regular VF, FV and EE contacts
+//! that no group has taken.
+
+use std::collections::HashSet;
+
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+
+use super::features::{edge_crossing, in_normal_cone, point_line, EdgeGeometry, PlacedHeld};
+use super::{
+    Contact, ContactKind, ContactSet, ContactSettings, Feature, SingularGroup, SingularKind,
+};
+use crate::geom::{na, Polyhedron, Pose};
+
+/// Edges closer to parallel than this sine give no EE contact (their endpoints give VF/FV).
+const PARALLEL_SINE: f64 = 1e-3;
+/// Alternatives of a singular group closer than this (cosine of 1 mrad) are the same half-space.
+const SAME_NORMAL_COSINE: f64 = 0.999_999_5;
+
+/// All contacts of `held` at `pose` (its frame in the environment frame) with `env`.
+pub fn detect(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    pose: &Pose,
+    settings: &ContactSettings,
+) -> ContactSet {
+    let placed = PlacedHeld::new(held, pose);
+    Detector::new(&placed, env, settings).run()
+}
+
+struct Detector<'a> {
+    held: &'a PlacedHeld<'a>,
+    env: &'a Polyhedron,
+    settings: &'a ContactSettings,
+    slack: f64,
+    held_edges: Vec<EdgeGeometry>,
+    env_edges: Vec<EdgeGeometry>,
+    held_box: Aabb,
+    env_box: Aabb,
+    /// Feature pairs a singular group has taken as alternatives.
+    taken: HashSet<(ContactKind, Feature, Feature)>,
+    set: ContactSet,
+}
+
+impl<'a> Detector<'a> {
+    fn new(held: &'a PlacedHeld<'a>, env: &'a Polyhedron, settings: &'a ContactSettings) -> Self {
+        let reach = settings.tolerance + settings.boundary_tolerance;
+        Detector {
+            held,
+            env,
+            settings,
+            slack: settings.angle_tolerance.sin(),
+            held_edges: (0..held.shape.edges.len())
+                .map(|e| EdgeGeometry::of_held(held, e))
+                .collect(),
+            env_edges: (0..env.edges.len())
+                .map(|e| EdgeGeometry::of_environment(env, e))
+                .collect(),
+            held_box: Aabb::from_points_ref(&held.vertices).loosened(reach),
+            env_box: Aabb::from_points_ref(&env.vertices).loosened(reach),
+            taken: HashSet::new(),
+            set: ContactSet::default(),
+        }
+    }
+
+    fn run(mut self) -> ContactSet {
+        if !self.held_box.intersects(&self.env_box) {
+            return self.set;
+        }
+        self.singular_groups();
+        self.vertex_face();
+        self.face_vertex();
+        self.edge_edge();
+        self.set
+    }
+
+    fn held_vertex_near(&self, v: usize) -> bool {
+        self.held.shape.vertex_convex[v]
+            && self.env_box.contains_local_point(&self.held.vertices[v])
+    }
+
+    fn env_vertex_near(&self, u: usize) -> bool {
+        self.env.vertex_convex[u] && self.held_box.contains_local_point(&self.env.vertices[u])
+    }
+
+    fn singular_groups(&mut self) {
+        let mu = self.settings.boundary_tolerance;
+        let mut at_vertex: HashSet<(usize, usize)> = HashSet::new();
+        for v in 0..self.held.vertices.len() {
+            if !self.held_vertex_near(v) {
+                continue;
+            }
+            let p = self.held.vertices[v];
+            for u in 0..self.env.vertices.len() {
+                if self.env.vertex_convex[u] && (self.env.vertices[u] - p).norm() <= mu {
+                    at_vertex.insert((v, u));
+                    let mut alternatives = Vec::new();
+                    for f in self.env.vertex_faces(u) {
+                        alternatives.extend(self.vertex_face_contact(v, f));
+                    }
+                    for g in self.held.shape.vertex_faces(v) {
+                        alternatives.extend(self.face_vertex_contact(u, g));
+                    }
+                    for &eh in &self.held.shape.vertex_edges[v] {
+                        for &ee in &self.env.vertex_edges[u] {
+                            alternatives.extend(self.edge_edge_contact(eh, ee));
+                        }
+                    }
+                    self.add_group(
+                        SingularKind::VertexVertex,
+                        Feature::Vertex(v),
+                        Feature::Vertex(u),
+                        alternatives,
+                    );
+                }
+            }
+        }
+        // A held vertex on an environment convex edge.
+        for v in 0..self.held.vertices.len() {
+            if !self.held_vertex_near(v) {
+                continue;
+            }
+            let p = self.held.vertices[v];
+            for (e, edge) in self.env.edges.iter().enumerate() {
+                if !edge.convex || edge.vertices.iter().any(|&u| at_vertex.contains(&(v, u))) {
+                    continue;
+                }
+                let g = &self.env_edges[e];
+                let (distance, s) = point_line(&p, &g.start, &g.end);
+                if distance > mu || s < mu || s > g.vector().norm() - mu {
+                    continue;
+                }
+                let mut alternatives: Vec<Contact> = edge
+                    .faces
+                    .iter()
+                    .filter_map(|&f| self.vertex_face_contact(v, f))
+                    .collect();
+                for &eh in &self.held.shape.vertex_edges[v] {
+                    alternatives.extend(self.edge_edge_contact(eh, e));
+                }
+                self.add_group(
+                    SingularKind::VertexEdge,
+                    Feature::Vertex(v),
+                    Feature::Edge(e),
+                    alternatives,
+                );
+            }
+        }
+        // An environment vertex on a held convex edge.
+        for u in 0..self.env.vertices.len() {
+            if !self.env_vertex_near(u) {
+                continue;
+            }
+            let p = self.env.vertices[u];
+            for (e, edge) in self.held.shape.edges.iter().enumerate() {
+                if !edge.convex || edge.vertices.iter().any(|&v| at_vertex.contains(&(v, u))) {
+                    continue;
+                }
+                let g = &self.held_edges[e];
+                let (distance, s) = point_line(&p, &g.start, &g.end);
+                if distance > mu || s < mu || s > g.vector().norm() - mu {
+                    continue;
+                }
+                let mut alternatives: Vec<Contact> = edge
+                    .faces
+                    .iter()
+                    .filter_map(|&f| self.face_vertex_contact(u, f))
+                    .collect();
+                for &ee in &self.env.vertex_edges[u] {
+                    alternatives.extend(self.edge_edge_contact(e, ee));
+                }
+                self.add_group(
+                    SingularKind::EdgeVertex,
+                    Feature::Edge(e),
+                    Feature::Vertex(u),
+                    alternatives,
+                );
+            }
+        }
+    }
+
+    /// Records a singular group; with fewer than two valid alternatives the contact is regular.
+    fn add_group(
+        &mut self,
+        kind: SingularKind,
+        held_feature: Feature,
+        env_feature: Feature,
+        mut alternatives: Vec<Contact>,
+    ) {
+        for c in &alternatives {
+            self.taken.insert(c.pair());
+        }
+        // Alternatives that all share one normal are one half-space: a regular contact.
+        let first = alternatives.first().map(|c| c.normal);
+        let one_half_space = first.is_some_and(|n| {
+            alternatives
+                .iter()
+                .all(|c| c.normal.dot(&n) >= SAME_NORMAL_COSINE)
+        });
+        match alternatives.len() {
+            0 => {}
+            _ if one_half_space => self.set.contacts.append(&mut alternatives),
+            _ => {
+                let group = self.set.groups.len();
+                self.set.groups.push(SingularGroup {
+                    kind,
+                    held_feature,
+                    env_feature,
+                    point: alternatives[0].point,
+                });
+                for mut c in alternatives {
+                    c.group = Some(group);
+                    self.set.contacts.push(c);
+                }
+            }
+        }
+    }
+
+    fn vertex_face(&mut self) {
+        for v in 0..self.held.vertices.len() {
+            if !self.held_vertex_near(v) {
+                continue;
+            }
+            for f in 0..self.env.faces.len() {
+                let pair = (ContactKind::VF, Feature::Vertex(v), Feature::Face(f));
+                if self.taken.contains(&pair) {
+                    continue;
+                }
+                let Some(c) = self.vertex_face_contact(v, f) else {
+                    continue;
+                };
+                if c.gap.abs() <= self.settings.tolerance
+                    && self
+                        .env
+                        .face_contains(f, &c.point, self.settings.boundary_tolerance)
+                {
+                    self.set.contacts.push(c);
+                }
+            }
+        }
+    }
+
+    fn face_vertex(&mut self) {
+        for u in 0..self.env.vertices.len() {
+            if !self.env_vertex_near(u) {
+                continue;
+            }
+            for g in 0..self.held.shape.faces.len() {
+                let pair = (ContactKind::FV, Feature::Face(g), Feature::Vertex(u));
+                if self.taken.contains(&pair) {
+                    continue;
+                }
+                let Some(c) = self.face_vertex_contact(u, g) else {
+                    continue;
+                };
+                if c.gap.abs() <= self.settings.tolerance
+                    && self
+                        .held
+                        .face_contains(g, &c.point, self.settings.boundary_tolerance)
+                {
+                    self.set.contacts.push(c);
+                }
+            }
+        }
+    }
+
+    fn edge_edge(&mut self) {
+        let reach = self.settings.tolerance + self.settings.boundary_tolerance;
+        let env_boxes: Vec<Option<Aabb>> = self
+            .env
+            .edges
+            .iter()
+            .zip(&self.env_edges)
+            .map(|(edge, g)| {
+                edge.convex
+                    .then(|| Aabb::from_points_ref([&g.start, &g.end]).loosened(reach))
+            })
+            .collect();
+        for (eh, held_edge) in self.held.shape.edges.iter().enumerate() {
+            if !held_edge.convex {
+                continue;
+            }
+            let g = &self.held_edges[eh];
+            let held_box = Aabb::from_points_ref([&g.start, &g.end]);
+            if !held_box.intersects(&self.env_box) {
+                continue;
+            }
+            for (ee, env_box) in env_boxes.iter().enumerate() {
+                if !env_box.is_some_and(|b| b.intersects(&held_box)) {
+                    continue;
+                }
+                let pair = (ContactKind::EE, Feature::Edge(eh), Feature::Edge(ee));
+                if self.taken.contains(&pair) {
+                    continue;
+                }
+                if let Some(c) = self.edge_edge_contact(eh, ee) {
+                    if c.gap.abs() <= self.settings.tolerance && self.crosses_inside(eh, ee) {
+                        self.set.contacts.push(c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The closest points of the two edges lie inside both, away from their ends.
+    fn crosses_inside(&self, eh: usize, ee: usize) -> bool {
+        let mu = self.settings.boundary_tolerance;
+        let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
+        edge_crossing(h, e, PARALLEL_SINE).is_some_and(|x| {
+            x.held_parameter >= mu
+                && x.held_parameter <= h.vector().norm() - mu
+                && x.env_parameter >= mu
+                && x.env_parameter <= e.vector().norm() - mu
+        })
+    }
+
+    /// A VF contact of held vertex `v` on environment face `f`, if the held body near `v` stays
+    /// on the face's outer side; the gap is not checked.
+    fn vertex_face_contact(&self, v: usize, f: usize) -> Option<Contact> {
+        let normal = self.env.faces[f].normal;
+        let valid = self.held.shape.vertex_edges[v]
+            .iter()
+            .all(|&e| normal.dot(&self.held.edge_direction_from(e, v)) >= -self.slack);
+        valid.then(|| vertex_face_geometry(self.held, self.env, v, f))
+    }
+
+    /// An FV contact of environment vertex `u` on held face `g`, if the environment near `u`
+    /// stays outside the face.
+    fn face_vertex_contact(&self, u: usize, g: usize) -> Option<Contact> {
+        let held_normal = self.held.face_normals[g];
+        let valid = self.env.vertex_edges[u]
+            .iter()
+            .all(|&e| held_normal.dot(&self.env.edge_direction_from(e, u)) >= -self.slack);
+        valid.then(|| face_vertex_geometry(self.held, self.env, u, g))
+    }
+
+    /// An EE contact of two convex, non-parallel edges whose wedges lie on either side of the
+    /// common normal.
+    fn edge_edge_contact(&self, eh: usize, ee: usize) -> Option<Contact> {
+        if !self.held.shape.edges[eh].convex || !self.env.edges[ee].convex {
+            return None;
+        }
+        let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
+        let c = edge_edge_geometry(h, e, eh, ee)?;
+        let n = c.normal.into_inner();
+        let valid = in_normal_cone(&n, &e.normals[0], &e.normals[1], self.slack)
+            && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
+        valid.then_some(c)
+    }
+}
+
+fn vertex_face_geometry(held: &PlacedHeld, env: &Polyhedron, v: usize, f: usize) -> Contact {
+    let face = &env.faces[f];
+    let point = held.vertices[v];
+    Contact {
+        kind: ContactKind::VF,
+        held_feature: Feature::Vertex(v),
+        env_feature: Feature::Face(f),
+        point,
+        normal: face.normal,
+        gap: face.normal.dot(&point.coords) - face.offset,
+        group: None,
+    }
+}
+
+fn face_vertex_geometry(held: &PlacedHeld, env: &Polyhedron, u: usize, g: usize) -> Contact {
+    let point = env.vertices[u];
+    let held_normal = held.face_normals[g];
+    Contact {
+        kind: ContactKind::FV,
+        held_feature: Feature::Face(g),
+        env_feature: Feature::Vertex(u),
+        point,
+        normal: -held_normal,
+        gap: held_normal.dot(&point.coords) - held.face_offsets[g],
+        group: None,
+    }
+}
+
+fn edge_edge_geometry(
+    held: &EdgeGeometry,
+    env: &EdgeGeometry,
+    eh: usize,
+    ee: usize,
+) -> Option<Contact> {
+    let x = edge_crossing(held, env, PARALLEL_SINE)?;
+    Some(Contact {
+        kind: ContactKind::EE,
+        held_feature: Feature::Edge(eh),
+        env_feature: Feature::Edge(ee),
+        point: na::center(&x.held_point, &x.env_point),
+        normal: x.normal,
+        gap: x.normal.dot(&(x.held_point - x.env_point)),
+        group: None,
+    })
+}
+
+/// The geometry (point, normal, gap) of a known feature pair at another pose, without any
+/// tolerance or validity test: what pose correction drives to zero gap.
+pub(crate) fn evaluate(
+    held: &PlacedHeld,
+    env: &Polyhedron,
+    kind: ContactKind,
+    held_feature: Feature,
+    env_feature: Feature,
+) -> Option<Contact> {
+    match (kind, held_feature, env_feature) {
+        (ContactKind::VF, Feature::Vertex(v), Feature::Face(f)) => {
+            Some(vertex_face_geometry(held, env, v, f))
+        }
+        (ContactKind::FV, Feature::Face(g), Feature::Vertex(u)) => {
+            Some(face_vertex_geometry(held, env, u, g))
+        }
+        (ContactKind::EE, Feature::Edge(eh), Feature::Edge(ee)) => edge_edge_geometry(
+            &EdgeGeometry::of_held(held, eh),
+            &EdgeGeometry::of_environment(env, ee),
+            eh,
+            ee,
+        ),
+        _ => None,
+    }
+}

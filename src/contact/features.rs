@@ -1,0 +1,144 @@
+//! Feature geometry of the held polyhedron placed in the environment frame, and the exact
+//! per-pair tests (distance, containment, neighbourhood) that contact detection is built from.
+
+use crate::geom::{na, Point, Polyhedron, Pose, Vector};
+
+/// The held polyhedron's vertices, face planes and edges in the environment frame.
+pub struct PlacedHeld<'a> {
+    pub shape: &'a Polyhedron,
+    pub pose: Pose,
+    pub vertices: Vec<Point>,
+    pub face_normals: Vec<na::Unit<Vector>>,
+    pub face_offsets: Vec<f64>,
+}
+
+impl<'a> PlacedHeld<'a> {
+    pub fn new(shape: &'a Polyhedron, pose: &Pose) -> PlacedHeld<'a> {
+        let vertices = shape.vertices.iter().map(|v| pose * v).collect();
+        let face_normals: Vec<_> = shape
+            .faces
+            .iter()
+            .map(|f| na::Unit::new_unchecked(pose.rotation * f.normal.into_inner()))
+            .collect();
+        let face_offsets = shape
+            .faces
+            .iter()
+            .zip(&face_normals)
+            .map(|(f, n)| f.offset + n.dot(&pose.translation.vector))
+            .collect();
+        PlacedHeld {
+            shape,
+            pose: *pose,
+            vertices,
+            face_normals,
+            face_offsets,
+        }
+    }
+
+    /// Whether an environment-frame point projects into held face `face` (within `margin`).
+    pub fn face_contains(&self, face: usize, point: &Point, margin: f64) -> bool {
+        let local = self.pose.inverse_transform_point(point);
+        self.shape.face_contains(face, &local, margin)
+    }
+
+    pub fn edge_direction_from(&self, edge: usize, vertex: usize) -> Vector {
+        self.pose.rotation * self.shape.edge_direction_from(edge, vertex)
+    }
+}
+
+/// A polyhedron's edge as a segment with its two face normals, in some frame.
+#[derive(Debug, Clone, Copy)]
+pub struct EdgeGeometry {
+    pub start: Point,
+    pub end: Point,
+    pub normals: [Vector; 2],
+}
+
+impl EdgeGeometry {
+    pub fn of_environment(env: &Polyhedron, edge: usize) -> EdgeGeometry {
+        let e = &env.edges[edge];
+        EdgeGeometry {
+            start: env.vertices[e.vertices[0]],
+            end: env.vertices[e.vertices[1]],
+            normals: e.faces.map(|f| env.faces[f].normal.into_inner()),
+        }
+    }
+
+    pub fn of_held(held: &PlacedHeld, edge: usize) -> EdgeGeometry {
+        let e = &held.shape.edges[edge];
+        EdgeGeometry {
+            start: held.vertices[e.vertices[0]],
+            end: held.vertices[e.vertices[1]],
+            normals: e.faces.map(|f| held.face_normals[f].into_inner()),
+        }
+    }
+
+    pub fn vector(&self) -> Vector {
+        self.end - self.start
+    }
+}
+
+/// Whether unit `x` lies in the cone spanned by unit normals `a` and `b` of a convex edge, within
+/// `slack` (the sine of the angle tolerance). All three are perpendicular to the edge.
+pub fn in_normal_cone(x: &Vector, a: &Vector, b: &Vector, slack: f64) -> bool {
+    let Some(axis) = a.cross(b).try_normalize(1e-12) else {
+        // Parallel normals cannot happen on a real edge; accept only x along them.
+        return x.dot(a) >= 1.0 - slack;
+    };
+    a.cross(x).dot(&axis) >= -slack && x.cross(b).dot(&axis) >= -slack && x.dot(&(a + b)) > 0.0
+}
+
+/// The closest points of two edges' lines, as parameters along each (in length units from each
+/// start), and the unit common normal `held × env`; `None` for (nearly) parallel edges.
+pub struct EdgeCrossing {
+    pub held_parameter: f64,
+    pub env_parameter: f64,
+    pub held_point: Point,
+    pub env_point: Point,
+    pub normal: na::Unit<Vector>,
+}
+
+pub fn edge_crossing(
+    held: &EdgeGeometry,
+    env: &EdgeGeometry,
+    parallel_sine: f64,
+) -> Option<EdgeCrossing> {
+    let (dh, de) = (held.vector(), env.vector());
+    let (lh, le) = (dh.norm(), de.norm());
+    let (uh, ue) = (dh / lh, de / le);
+    let cross = uh.cross(&ue);
+    if cross.norm() < parallel_sine {
+        return None;
+    }
+    let mut normal = cross.normalize();
+    // Oriented away from the environment: along the sum of the environment edge's face normals.
+    if normal.dot(&(env.normals[0] + env.normals[1])) < 0.0 {
+        normal = -normal;
+    }
+    // Solve start_h + s uh ≈ start_e + t ue in the least-squares sense.
+    let w = held.start - env.start;
+    let b = uh.dot(&ue);
+    let denominator = 1.0 - b * b;
+    let (d, e) = (uh.dot(&w), ue.dot(&w));
+    let s = (b * e - d) / denominator;
+    let t = (e - b * d) / denominator;
+    Some(EdgeCrossing {
+        held_parameter: s,
+        env_parameter: t,
+        held_point: held.start + uh * s,
+        env_point: env.start + ue * t,
+        normal: na::Unit::new_unchecked(normal),
+    })
+    .filter(|c| c.held_parameter.is_finite() && lh > 0.0 && le > 0.0 && c.env_parameter.is_finite())
+}
+
+/// Distance from `p` to the segment `a`–`b` and the parameter (length units from `a`) of the
+/// closest point on the segment's line.
+pub fn point_line(p: &Point, a: &Point, b: &Point) -> (f64, f64) {
+    let d = b - a;
+    let length = d.norm();
+    let u = d / length;
+    let s = (p - a).dot(&u);
+    let closest = a + u * s;
+    ((p - closest).norm(), s)
+}
