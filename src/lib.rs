@@ -13,6 +13,7 @@
 //! only the `apo` binary renders them.
 
 pub mod analysis;
+pub mod cli;
 pub mod contact;
 pub mod dof;
 pub mod geom;

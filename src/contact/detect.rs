@@ -35,6 +35,8 @@ struct Detector<'a> {
     slack: f64,
     held_edges: Vec<EdgeGeometry>,
     env_edges: Vec<EdgeGeometry>,
+    /// Faces whose normals are within the angle tolerance of opposite lie on each other.
+    opposed_cosine: f64,
     held_box: Aabb,
     env_box: Aabb,
     /// Feature pairs a singular group has taken as alternatives.
@@ -56,6 +58,7 @@ impl<'a> Detector<'a> {
             env_edges: (0..env.edges.len())
                 .map(|e| EdgeGeometry::of_environment(env, e))
                 .collect(),
+            opposed_cosine: settings.angle_tolerance.cos(),
             held_box: Aabb::from_points_ref(&held.vertices).loosened(reach),
             env_box: Aabb::from_points_ref(&env.vertices).loosened(reach),
             taken: HashSet::new(),
@@ -75,19 +78,18 @@ impl<'a> Detector<'a> {
     }
 
     fn held_vertex_near(&self, v: usize) -> bool {
-        self.held.shape.vertex_convex[v]
-            && self.env_box.contains_local_point(&self.held.vertices[v])
+        self.env_box.contains_local_point(&self.held.vertices[v])
     }
 
     fn env_vertex_near(&self, u: usize) -> bool {
-        self.env.vertex_convex[u] && self.held_box.contains_local_point(&self.env.vertices[u])
+        self.held_box.contains_local_point(&self.env.vertices[u])
     }
 
     fn singular_groups(&mut self) {
         let mu = self.settings.boundary_tolerance;
         let mut at_vertex: HashSet<(usize, usize)> = HashSet::new();
         for v in 0..self.held.vertices.len() {
-            if !self.held_vertex_near(v) {
+            if !self.held.shape.vertex_convex[v] || !self.held_vertex_near(v) {
                 continue;
             }
             let p = self.held.vertices[v];
@@ -96,10 +98,10 @@ impl<'a> Detector<'a> {
                     at_vertex.insert((v, u));
                     let mut alternatives = Vec::new();
                     for f in self.env.vertex_faces(u) {
-                        alternatives.extend(self.vertex_face_contact(v, f));
+                        alternatives.extend(self.vertex_face_contact(v, f, true));
                     }
                     for g in self.held.shape.vertex_faces(v) {
-                        alternatives.extend(self.face_vertex_contact(u, g));
+                        alternatives.extend(self.face_vertex_contact(u, g, true));
                     }
                     for &eh in &self.held.shape.vertex_edges[v] {
                         for &ee in &self.env.vertex_edges[u] {
@@ -117,7 +119,7 @@ impl<'a> Detector<'a> {
         }
         // A held vertex on an environment convex edge.
         for v in 0..self.held.vertices.len() {
-            if !self.held_vertex_near(v) {
+            if !self.held.shape.vertex_convex[v] || !self.held_vertex_near(v) {
                 continue;
             }
             let p = self.held.vertices[v];
@@ -133,7 +135,7 @@ impl<'a> Detector<'a> {
                 let mut alternatives: Vec<Contact> = edge
                     .faces
                     .iter()
-                    .filter_map(|&f| self.vertex_face_contact(v, f))
+                    .filter_map(|&f| self.vertex_face_contact(v, f, true))
                     .collect();
                 for &eh in &self.held.shape.vertex_edges[v] {
                     alternatives.extend(self.edge_edge_contact(eh, e));
@@ -148,7 +150,7 @@ impl<'a> Detector<'a> {
         }
         // An environment vertex on a held convex edge.
         for u in 0..self.env.vertices.len() {
-            if !self.env_vertex_near(u) {
+            if !self.env.vertex_convex[u] || !self.env_vertex_near(u) {
                 continue;
             }
             let p = self.env.vertices[u];
@@ -164,7 +166,7 @@ impl<'a> Detector<'a> {
                 let mut alternatives: Vec<Contact> = edge
                     .faces
                     .iter()
-                    .filter_map(|&f| self.face_vertex_contact(u, f))
+                    .filter_map(|&f| self.face_vertex_contact(u, f, true))
                     .collect();
                 for &ee in &self.env.vertex_edges[u] {
                     alternatives.extend(self.edge_edge_contact(e, ee));
@@ -226,7 +228,7 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                let Some(c) = self.vertex_face_contact(v, f) else {
+                let Some(c) = self.vertex_face_contact(v, f, false) else {
                     continue;
                 };
                 if c.gap.abs() <= self.settings.tolerance
@@ -250,7 +252,7 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                let Some(c) = self.face_vertex_contact(u, g) else {
+                let Some(c) = self.face_vertex_contact(u, g, false) else {
                     continue;
                 };
                 if c.gap.abs() <= self.settings.tolerance
@@ -314,24 +316,37 @@ impl<'a> Detector<'a> {
         })
     }
 
-    /// A VF contact of held vertex `v` on environment face `f`, if the held body near `v` stays
-    /// on the face's outer side; the gap is not checked.
-    fn vertex_face_contact(&self, v: usize, f: usize) -> Option<Contact> {
+    /// A VF contact of held vertex `v` on environment face `f`, if the held body near `v` lies
+    /// on the face's outer side, or if `v` is a corner of a held face lying on `f` (a face-face
+    /// contact, whose corners may sit on concave features); the gap is not checked. As a
+    /// singular alternative (`separating`), the face's plane must separate the bodies locally.
+    fn vertex_face_contact(&self, v: usize, f: usize, separating: bool) -> Option<Contact> {
         let normal = self.env.faces[f].normal;
-        let valid = self.held.shape.vertex_edges[v]
+        let outside = self.held.shape.vertex_edges[v]
             .iter()
             .all(|&e| normal.dot(&self.held.edge_direction_from(e, v)) >= -self.slack);
-        valid.then(|| vertex_face_geometry(self.held, self.env, v, f))
+        let face_on_face = !separating
+            && self
+                .held
+                .shape
+                .vertex_faces(v)
+                .any(|g| self.held.face_normals[g].dot(&normal) <= -self.opposed_cosine);
+        (outside || face_on_face).then(|| vertex_face_geometry(self.held, self.env, v, f))
     }
 
     /// An FV contact of environment vertex `u` on held face `g`, if the environment near `u`
-    /// stays outside the face.
-    fn face_vertex_contact(&self, u: usize, g: usize) -> Option<Contact> {
+    /// stays outside the face, or if `u` is a corner of an environment face lying on `g`.
+    fn face_vertex_contact(&self, u: usize, g: usize, separating: bool) -> Option<Contact> {
         let held_normal = self.held.face_normals[g];
-        let valid = self.env.vertex_edges[u]
+        let outside = self.env.vertex_edges[u]
             .iter()
             .all(|&e| held_normal.dot(&self.env.edge_direction_from(e, u)) >= -self.slack);
-        valid.then(|| face_vertex_geometry(self.held, self.env, u, g))
+        let face_on_face = !separating
+            && self
+                .env
+                .vertex_faces(u)
+                .any(|f| self.env.faces[f].normal.dot(&held_normal) <= -self.opposed_cosine);
+        (outside || face_on_face).then(|| face_vertex_geometry(self.held, self.env, u, g))
     }
 
     /// An EE contact of two convex, non-parallel edges whose wedges lie on either side of the

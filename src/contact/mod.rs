@@ -119,6 +119,24 @@ impl ContactSet {
         self.contacts.iter().filter(move |c| c.group == Some(group))
     }
 
+    /// Keeps the contacts `keep` accepts; a singular group left with fewer than two
+    /// alternatives is no longer a disjunction, so what remains of it becomes regular.
+    pub fn retain(&mut self, keep: impl Fn(&Contact) -> bool) {
+        self.contacts.retain(|c| keep(c));
+        let mut renumber = vec![None; self.groups.len()];
+        let mut groups = Vec::new();
+        for (g, group) in self.groups.iter().enumerate() {
+            if self.contacts.iter().filter(|c| c.group == Some(g)).count() >= 2 {
+                renumber[g] = Some(groups.len());
+                groups.push(group.clone());
+            }
+        }
+        for c in &mut self.contacts {
+            c.group = c.group.and_then(|g| renumber[g]);
+        }
+        self.groups = groups;
+    }
+
     /// The contact relation: which feature pairs touch, and how they are grouped. Two
     /// configurations with the same relation have the same DOF indices.
     pub fn relation(&self) -> ContactRelation {

@@ -1,0 +1,184 @@
+//! Contact detection on code-made polyhedra: kinds, features, normals, gaps, pruning and
+//! singular groups.
+
+use apo::contact::{detect, ContactKind, ContactSettings, SingularKind};
+use apo::geom::{na, shapes, Polyhedron, Pose};
+
+fn cube() -> Polyhedron {
+    Polyhedron::from_mesh(&shapes::cuboid([-1.0; 3], [1.0; 3])).expect("cube")
+}
+
+fn table() -> Polyhedron {
+    Polyhedron::from_mesh(&shapes::cuboid([-5.0, -5.0, -1.0], [5.0, 5.0, 0.0])).expect("table")
+}
+
+fn kinds(set: &apo::contact::ContactSet) -> Vec<ContactKind> {
+    let mut k: Vec<_> = set.contacts.iter().map(|c| c.kind).collect();
+    k.sort_unstable();
+    k
+}
+
+#[test]
+fn cube_resting_on_a_table_touches_at_its_four_bottom_corners() {
+    let set = detect(
+        &cube(),
+        &table(),
+        &Pose::translation(0.0, 0.0, 1.0),
+        &ContactSettings::new(0.1),
+    );
+    assert_eq!(kinds(&set), vec![ContactKind::VF; 4]);
+    for c in &set.contacts {
+        assert!((c.normal.into_inner() - na::Vector3::z()).norm() < 1e-12);
+        assert!(c.gap.abs() < 1e-12);
+        assert!((c.point.z).abs() < 1e-12 && c.point.x.abs() == 1.0 && c.point.y.abs() == 1.0);
+        assert_eq!(c.group, None);
+    }
+    assert!(set.groups.is_empty());
+}
+
+#[test]
+fn gaps_within_the_tolerance_count_and_beyond_do_not() {
+    let settings = ContactSettings::new(0.1);
+    let near = detect(
+        &cube(),
+        &table(),
+        &Pose::translation(0.0, 0.0, 1.05),
+        &settings,
+    );
+    assert_eq!(near.contacts.len(), 4);
+    assert!(near.contacts.iter().all(|c| (c.gap - 0.05).abs() < 1e-12));
+    let sunk = detect(
+        &cube(),
+        &table(),
+        &Pose::translation(0.0, 0.0, 0.95),
+        &settings,
+    );
+    assert!(sunk.contacts.iter().all(|c| (c.gap + 0.05).abs() < 1e-12));
+    let far = detect(
+        &cube(),
+        &table(),
+        &Pose::translation(0.0, 0.0, 1.2),
+        &settings,
+    );
+    assert!(far.contacts.is_empty());
+}
+
+#[test]
+fn a_small_cube_on_a_big_one_seen_from_below_gives_face_vertex_contacts() {
+    // The big cube is held, upside down on top of the small one: the small one's top corners
+    // lie inside the big cube's bottom face.
+    let big = Polyhedron::from_mesh(&shapes::cuboid([-3.0; 3], [3.0; 3])).expect("big");
+    let set = detect(
+        &big,
+        &cube(),
+        &Pose::translation(0.0, 0.0, 4.0),
+        &ContactSettings::new(0.1),
+    );
+    assert_eq!(kinds(&set), vec![ContactKind::FV; 4]);
+    assert!(set.contacts.iter().all(|c| c.normal.z > 0.999_999));
+}
+
+#[test]
+fn crossing_edges_give_an_edge_edge_contact() {
+    // A cube turned 45° about x lies with an edge along x across the top edge (along y) of a
+    // block whose top is at z = 0 and that ends at x = 0.
+    let block =
+        Polyhedron::from_mesh(&shapes::cuboid([-5.0, -5.0, -1.0], [0.0, 5.0, 0.0])).expect("block");
+    let pose = Pose::from_parts(
+        na::Translation3::new(0.0, 0.0, 2f64.sqrt()),
+        na::UnitQuaternion::from_axis_angle(&na::Vector3::x_axis(), 45f64.to_radians()),
+    );
+    let set = detect(&cube(), &block, &pose, &ContactSettings::new(0.01));
+    // One end of the cube's bottom edge is on the block's top face, its middle crosses the
+    // block's edge.
+    assert_eq!(kinds(&set), vec![ContactKind::VF, ContactKind::EE]);
+    let ee = set
+        .contacts
+        .iter()
+        .find(|c| c.kind == ContactKind::EE)
+        .expect("EE");
+    assert!((ee.point - na::Point3::new(0.0, 0.0, 0.0)).norm() < 1e-9);
+    assert!((ee.normal.into_inner() - na::Vector3::z()).norm() < 1e-9);
+}
+
+#[test]
+fn a_vertex_whose_edge_points_into_the_face_is_pruned() {
+    // A cube turned 30° about y with its lowest edge on the table: that edge's two vertices.
+    let lift = 30f64.to_radians().cos() + 30f64.to_radians().sin();
+    let tilted = |z: f64| {
+        Pose::from_parts(
+            na::Translation3::new(0.0, 0.0, z),
+            na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), 30f64.to_radians()),
+        )
+    };
+    let set = detect(
+        &cube(),
+        &table(),
+        &tilted(lift),
+        &ContactSettings::new(0.01),
+    );
+    assert_eq!(kinds(&set), vec![ContactKind::VF; 2]);
+    // Sunk 1.2 into the table: the lowest edge is beyond the tolerance of 0.6, and the vertices
+    // within it (0.2 below and 0.53 above the top) each have an edge running down into the
+    // table, so none of them is a contact.
+    let set = detect(
+        &cube(),
+        &table(),
+        &tilted(lift - 1.2),
+        &ContactSettings::new(0.6),
+    );
+    assert!(set.contacts.is_empty(), "{set:?}");
+}
+
+#[test]
+fn a_cube_flush_on_a_block_of_the_same_size_is_not_singular() {
+    let block =
+        Polyhedron::from_mesh(&shapes::cuboid([-1.0, -1.0, -2.0], [1.0, 1.0, 0.0])).expect("block");
+    let set = detect(
+        &cube(),
+        &block,
+        &Pose::translation(0.0, 0.0, 1.0),
+        &ContactSettings::new(0.01),
+    );
+    assert!(set.groups.is_empty(), "{:?}", set.groups);
+    assert!(set.contacts.iter().all(|c| c.normal.z > 0.999_999));
+    assert!(!set.contacts.is_empty());
+}
+
+#[test]
+fn a_vertex_on_a_convex_edge_is_a_singular_group() {
+    // The cube turned so that a corner points down, that corner on the table's edge.
+    let rotation = na::UnitQuaternion::rotation_between(
+        &na::Vector3::new(-1.0, -1.0, -1.0),
+        &na::Vector3::new(0.0, 0.0, -1.0),
+    )
+    .expect("rotation");
+    let pose = Pose::from_parts(na::Translation3::new(5.0, 0.0, 3f64.sqrt()), rotation);
+    let set = detect(&cube(), &table(), &pose, &ContactSettings::new(0.01));
+    assert_eq!(set.groups.len(), 1, "{set:?}");
+    assert_eq!(set.groups[0].kind, SingularKind::VertexEdge);
+    // Alternatives: the top face, and the planes through the table's edge and each held edge
+    // at the corner that separate the bodies.
+    let alternatives: Vec<_> = set.alternatives(0).collect();
+    assert!(alternatives.len() >= 2);
+    assert!(alternatives.iter().any(|c| c.normal.z > 0.999_999));
+    assert!(alternatives.iter().any(|c| c.normal.z < 0.99));
+    assert!(
+        alternatives.iter().all(|c| c.normal.y.abs() < 1e-9),
+        "normals ⊥ the edge"
+    );
+    assert_eq!(set.regular().count(), 0);
+}
+
+#[test]
+fn a_corner_on_a_corner_is_a_vertex_vertex_group() {
+    let rotation = na::UnitQuaternion::rotation_between(
+        &na::Vector3::new(-1.0, -1.0, -1.0),
+        &na::Vector3::new(0.0, 0.0, -1.0),
+    )
+    .expect("rotation");
+    let pose = Pose::from_parts(na::Translation3::new(5.0, 5.0, 3f64.sqrt()), rotation);
+    let set = detect(&cube(), &table(), &pose, &ContactSettings::new(0.01));
+    assert_eq!(set.groups.len(), 1, "{set:?}");
+    assert_eq!(set.groups[0].kind, SingularKind::VertexVertex);
+}
