@@ -109,7 +109,7 @@ fn solve(
             first_gaps = gaps.clone();
             first_centre = Point::from(centre);
         }
-        if gaps.iter().all(|g| g.abs() <= limits.residual * 1e-3) {
+        if gaps.iter().all(|g| g.abs() <= limits.residual * 1e-7) {
             break;
         }
         let scale = rows
@@ -138,7 +138,7 @@ fn solve(
             * na::UnitQuaternion::from_scaled_axis(w)
             * na::Translation3::from(-centre);
         pose = about_centre * pose;
-        if v.norm() <= limits.residual * 1e-4 && w.norm() * scale <= limits.residual * 1e-4 {
+        if v.norm() <= limits.residual * 1e-8 && w.norm() * scale <= limits.residual * 1e-8 {
             break;
         }
     }

@@ -12,8 +12,8 @@ use super::{
 };
 use crate::geom::{na, Polyhedron, Pose};
 
-/// Edges closer to parallel than this sine give no EE contact (their endpoints give VF/FV).
-const PARALLEL_SINE: f64 = 1e-3;
+/// Edges this close to parallel have no well-defined crossing, even for a known pair.
+const DEGENERATE_SINE: f64 = 1e-9;
 /// Alternatives of a singular group closer than this (cosine of 1 mrad) are the same half-space.
 const SAME_NORMAL_COSINE: f64 = 0.999_999_5;
 
@@ -308,7 +308,7 @@ impl<'a> Detector<'a> {
     fn crosses_inside(&self, eh: usize, ee: usize) -> bool {
         let mu = self.settings.boundary_tolerance;
         let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
-        edge_crossing(h, e, PARALLEL_SINE).is_some_and(|x| {
+        edge_crossing(h, e, self.slack).is_some_and(|x| {
             x.held_parameter >= mu
                 && x.held_parameter <= h.vector().norm() - mu
                 && x.env_parameter >= mu
@@ -356,7 +356,8 @@ impl<'a> Detector<'a> {
             return None;
         }
         let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
-        let c = edge_edge_geometry(h, e, eh, ee)?;
+        // Edges parallel within the angle tolerance give no EE: their endpoints give VF/FV.
+        let c = edge_edge_geometry(h, e, eh, ee, self.slack)?;
         let n = c.normal.into_inner();
         let valid = in_normal_cone(&n, &e.normals[0], &e.normals[1], self.slack)
             && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
@@ -397,8 +398,9 @@ fn edge_edge_geometry(
     env: &EdgeGeometry,
     eh: usize,
     ee: usize,
+    parallel_sine: f64,
 ) -> Option<Contact> {
-    let x = edge_crossing(held, env, PARALLEL_SINE)?;
+    let x = edge_crossing(held, env, parallel_sine)?;
     Some(Contact {
         kind: ContactKind::EE,
         held_feature: Feature::Edge(eh),
@@ -431,6 +433,7 @@ pub(crate) fn evaluate(
             &EdgeGeometry::of_environment(env, ee),
             eh,
             ee,
+            DEGENERATE_SINE,
         ),
         _ => None,
     }
