@@ -58,7 +58,7 @@ pub fn correct(
     pairs.dedup();
     let mut dropped = Vec::new();
     loop {
-        match solve(held, env, pose, &pairs, limits) {
+        let suspects = match solve(held, env, pose, &pairs, limits) {
             Solve::Converged(corrected) => {
                 return Correction {
                     pose: corrected,
@@ -66,15 +66,60 @@ pub fn correct(
                     dropped,
                 }
             }
-            Solve::Worst(i) => dropped.push(pairs.remove(i)),
+            Solve::Failed(suspects) => suspects,
+        };
+        let drop = choose_drop(held, env, pose, &pairs, &suspects, limits);
+        dropped.push(pairs.remove(drop));
+    }
+}
+
+/// How many of the worst contacts are tried out when a set cannot hold together.
+const SUSPECTS: usize = 6;
+
+/// The contact to give up: among the suspects, the one without which the rest hold with the
+/// smallest correction; failing that, the one without which the rest come closest to holding.
+fn choose_drop(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    start: &Pose,
+    pairs: &[Pair],
+    suspects: &[usize],
+    limits: &CorrectionLimits,
+) -> usize {
+    let mut best: Option<(bool, f64, usize)> = None;
+    for &i in suspects.iter().take(SUSPECTS) {
+        let rest: Vec<Pair> = (0..pairs.len())
+            .filter(|&j| j != i)
+            .map(|j| pairs[j])
+            .collect();
+        let (holds, score) = match solve(held, env, start, &rest, limits) {
+            Solve::Converged(pose) => {
+                let moved = pose * start.inverse();
+                (
+                    true,
+                    moved.translation.vector.norm()
+                        + moved.rotation.angle() * limits.max_translation,
+                )
+            }
+            Solve::Failed(_) => (false, f64::INFINITY),
+        };
+        let better = match best {
+            None => true,
+            Some((best_holds, best_score, _)) => {
+                (holds && !best_holds) || (holds == best_holds && score < best_score)
+            }
+        };
+        if better {
+            best = Some((holds, score, i));
         }
     }
+    best.map_or(suspects[0], |(_, _, i)| i)
 }
 
 enum Solve {
     Converged(Pose),
-    /// Index of the pair with the largest residual.
-    Worst(usize),
+    /// Indices of the pairs, worst first, that most likely keep the set from holding.
+    Failed(Vec<usize>),
 }
 
 fn solve(
@@ -101,7 +146,7 @@ fn solve(
                     rows.push((c.point, c.normal));
                 }
                 // The pair lost its geometry (edges turned parallel): it cannot be kept.
-                None => return Solve::Worst(i),
+                None => return Solve::Failed(vec![i]),
             }
         }
         let centre = rows.iter().map(|(p, _)| p.coords).sum::<Vector>() / rows.len() as f64;
@@ -130,7 +175,7 @@ fn solve(
         let damping = normal_matrix.trace() * DAMPING / 6.0;
         normal_matrix += na::Matrix6::identity() * damping.max(f64::MIN_POSITIVE);
         let Some(step) = normal_matrix.cholesky().map(|c| c.solve(&gradient)) else {
-            return Solve::Worst(worst(&gaps));
+            return Solve::Failed(worst_first(&gaps));
         };
         let v = Vector::new(step[0], step[1], step[2]);
         let w = Vector::new(step[3], step[4], step[5]) / scale;
@@ -152,16 +197,16 @@ fn solve(
     let too_far = (moved * first_centre - first_centre).norm() > limits.max_translation
         || moved.rotation.angle() > limits.max_rotation;
     if too_far {
-        Solve::Worst(worst(&first_gaps))
+        Solve::Failed(worst_first(&first_gaps))
     } else if gaps.iter().any(|g| g.abs() > limits.residual) {
-        Solve::Worst(worst(&gaps))
+        Solve::Failed(worst_first(&gaps))
     } else {
         Solve::Converged(pose)
     }
 }
 
-fn worst(gaps: &[f64]) -> usize {
-    (0..gaps.len())
-        .max_by(|&a, &b| gaps[a].abs().total_cmp(&gaps[b].abs()))
-        .unwrap_or(0)
+fn worst_first(gaps: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..gaps.len()).collect();
+    order.sort_by(|&a, &b| gaps[b].abs().total_cmp(&gaps[a].abs()));
+    order
 }
