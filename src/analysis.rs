@@ -150,7 +150,7 @@ pub enum AnalysisError {
     #[error(transparent)]
     #[diagnostic(transparent)]
     Observe(Box<crate::observe::ObserveError>),
-    #[error("{}: not a usable solid: {source}", model.display())]
+    #[error("{}: not a usable solid", model.display())]
     #[diagnostic(
         code(apo::geometry),
         help("models must be closed, consistently oriented triangle meshes of a solid; check the export settings of the CAD tool")

@@ -1,0 +1,213 @@
+//! The `apo` binary end to end: output on the shipped example, and exit status 1 with a
+//! diagnostic (never a panic) on bad input; 2 on bad usage.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn apo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_apo"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("apo runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A fresh directory for one test's files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apo-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+/// A scene of a held cube over a table cube, with the given held model text and trajectory.
+fn write_scene(dir: &Path, held_model: &str, trajectory: &str) -> PathBuf {
+    std::fs::write(dir.join("held.obj"), held_model).expect("write");
+    std::fs::write(dir.join("table.obj"), CUBE_OBJ).expect("write");
+    std::fs::write(dir.join("held.csv"), trajectory).expect("write");
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        "units = \"mm\"\ntolerance = 0.1\nheld = \"held\"\nenvironment = \"table\"\n\n\
+         [objects.held]\nmodel = \"held.obj\"\ntrajectory = \"held.csv\"\n\n\
+         [objects.table]\nmodel = \"table.obj\"\npose = [0, 0, 0, 0, 0, 0, 1]\n",
+    )
+    .expect("write");
+    scene
+}
+
+const ON_TOP: &str = "time,x,y,z,qx,qy,qz,qw\n0,0,0,1,0,0,0,1\n1,0,0,3,0,0,0,1\n";
+
+fn assert_diagnosed(out: &Output, needles: &[&str]) {
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("help"), "no help line in: {stderr}");
+    for needle in needles {
+        assert!(stderr.contains(needle), "{needle:?} not in: {stderr}");
+    }
+    assert!(out.stdout.is_empty(), "nothing is printed on failure");
+}
+
+#[test]
+fn the_shipped_example_analyses_a_seated_peg() {
+    let out = apo(&["analyze", "examples/t-slot/scene.toml", "--frame", "50"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("indices: t(1,1,1) r(0,1,2) restricted(2,3)"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("frame 50 of 55: peg in block, tolerance 1 mm"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn json_output_has_the_documented_shape() {
+    let out = apo(&[
+        "analyze",
+        "examples/t-slot/scene.toml",
+        "--frame",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(report["frame"], 20);
+    // Sliding along the tower top: face on face.
+    assert_eq!(report["indices"]["t"], serde_json::json!([2, 1, 0]));
+    assert_eq!(report["indices"]["r"], serde_json::json!([1, 2, 0]));
+    assert_eq!(report["indices"]["restricted"], serde_json::json!([1, 2]));
+    assert_eq!(report["indices"]["singular"], serde_json::json!([0, 0]));
+    let contacts = report["contacts"].as_array().expect("contacts");
+    assert!(!contacts.is_empty());
+    for c in contacts {
+        assert!(["VF", "FV", "EE"].contains(&c["kind"].as_str().expect("kind")));
+        assert_eq!(c["point"].as_array().map(Vec::len), Some(3));
+        assert_eq!(c["normal"].as_array().map(Vec::len), Some(3));
+        assert!(c["gap"].as_f64().expect("gap").abs() < 1e-3);
+        assert!(c["group"].is_null());
+    }
+}
+
+#[test]
+fn a_frame_out_of_range_is_diagnosed() {
+    let out = apo(&["analyze", "examples/t-slot/scene.toml", "--frame", "99"]);
+    assert_diagnosed(&out, &["frame 99", "frames 1 to 55"]);
+    let out = apo(&["analyze", "examples/t-slot/scene.toml", "--frame", "0"]);
+    assert_diagnosed(&out, &["frame 0"]);
+}
+
+#[test]
+fn a_negative_tolerance_is_diagnosed() {
+    let out = apo(&[
+        "analyze",
+        "examples/t-slot/scene.toml",
+        "--frame",
+        "1",
+        "--tolerance",
+        "-1",
+    ]);
+    assert_diagnosed(&out, &["tolerance"]);
+}
+
+#[test]
+fn an_open_mesh_is_diagnosed_with_its_file_name() {
+    let dir = scratch("open");
+    // The cube without its top face.
+    let open = CUBE_OBJ.replace("f 5 6 7 8\n", "");
+    let scene = write_scene(&dir, &open, ON_TOP);
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.obj", "not closed"]);
+}
+
+#[test]
+fn an_inconsistently_oriented_mesh_is_diagnosed() {
+    let dir = scratch("flipped");
+    let flipped = CUBE_OBJ.replace("f 5 6 7 8\n", "f 8 7 6 5\n");
+    let scene = write_scene(&dir, &flipped, ON_TOP);
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.obj", "oriented"]);
+}
+
+#[test]
+fn a_flat_mesh_is_diagnosed() {
+    let dir = scratch("flat");
+    let flat = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n";
+    let scene = write_scene(&dir, flat, ON_TOP);
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.obj", "no volume"]);
+}
+
+#[test]
+fn a_text_file_posing_as_a_model_is_diagnosed() {
+    let dir = scratch("not-a-mesh");
+    let scene = write_scene(&dir, CUBE_OBJ, ON_TOP);
+    std::fs::write(dir.join("table.stl"), "this is not a mesh\n").expect("write");
+    let text_scene = std::fs::read_to_string(&scene)
+        .expect("read")
+        .replace("table.obj", "table.stl");
+    std::fs::write(&scene, text_scene).expect("write");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["table.stl"]);
+}
+
+#[test]
+fn nan_and_zero_quaternions_in_a_trajectory_are_diagnosed() {
+    let dir = scratch("nan");
+    let scene = write_scene(
+        &dir,
+        CUBE_OBJ,
+        "time,x,y,z,qx,qy,qz,qw\n0,NaN,0,1,0,0,0,1\n",
+    );
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.csv"]);
+    let scene = write_scene(&dir, CUBE_OBJ, "time,x,y,z,qx,qy,qz,qw\n0,0,0,1,0,0,0,0\n");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.csv", "quaternion"]);
+}
+
+#[test]
+fn an_empty_trajectory_and_unknown_units_are_diagnosed() {
+    let dir = scratch("empty");
+    let scene = write_scene(&dir, CUBE_OBJ, "time,x,y,z,qx,qy,qz,qw\n");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held.csv"]);
+    let scene = write_scene(&dir, CUBE_OBJ, ON_TOP);
+    let inches = std::fs::read_to_string(&scene)
+        .expect("read")
+        .replace("units = \"mm\"", "units = \"inch\"");
+    std::fs::write(&scene, inches).expect("write");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["inch"]);
+}
+
+#[test]
+fn a_missing_demonstration_is_diagnosed() {
+    let out = apo(&["analyze", "no/such/scene.toml", "--frame", "1"]);
+    assert_diagnosed(&out, &["no/such/scene.toml"]);
+}
+
+#[test]
+fn a_well_formed_scene_of_the_test_models_analyses() {
+    let dir = scratch("ok");
+    let scene = write_scene(&dir, CUBE_OBJ, ON_TOP);
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("t(2,1,0) r(1,2,0)"));
+}
+
+#[test]
+fn bad_usage_exits_with_2() {
+    assert_eq!(apo(&["analyze"]).status.code(), Some(2));
+    assert_eq!(apo(&["no-such-command"]).status.code(), Some(2));
+}
