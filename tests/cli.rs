@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use clap::Parser;
+
 fn apo(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_apo"))
         .args(args)
@@ -210,4 +212,25 @@ fn a_well_formed_scene_of_the_test_models_analyses() {
 fn bad_usage_exits_with_2() {
     assert_eq!(apo(&["analyze"]).status.code(), Some(2));
     assert_eq!(apo(&["no-such-command"]).status.code(), Some(2));
+}
+
+#[test]
+fn a_scene_missing_a_key_or_a_model_is_diagnosed() {
+    let dir = scratch("missing");
+    let scene = write_scene(&dir, CUBE_OBJ, ON_TOP);
+    let original = std::fs::read_to_string(&scene).expect("read");
+    std::fs::write(&scene, original.replace("held = \"held\"\n", "")).expect("write");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["held"]);
+    std::fs::write(&scene, original.replace("table.obj", "gone.obj")).expect("write");
+    let out = apo(&["analyze", scene.to_str().expect("utf-8"), "--frame", "1"]);
+    assert_diagnosed(&out, &["gone.obj"]);
+}
+
+#[test]
+fn the_readable_report_is_stable() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/t-slot/scene.toml");
+    let cli = apo::cli::Cli::try_parse_from(["apo", "analyze", scene, "--frame", "20"])
+        .expect("arguments parse");
+    insta::assert_snapshot!(apo::cli::run(cli).expect("analysis succeeds"));
 }
