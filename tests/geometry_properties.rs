@@ -7,36 +7,11 @@ use apo::contact::{detect, ContactKind, ContactSettings};
 use apo::geom::{na, shapes, Polyhedron, Pose, TriangleMesh};
 use proptest::prelude::*;
 
-const T_PEG: [[f64; 2]; 8] = [
-    [-17.5, -35.0],
-    [-17.5, 35.0],
-    [-35.0, 35.0],
-    [-35.0, 53.0],
-    [35.0, 53.0],
-    [35.0, 35.0],
-    [17.5, 35.0],
-    [17.5, -35.0],
-];
-const U_BLOCK: [[f64; 2]; 12] = [
-    [-70.0, -53.0],
-    [-70.0, -35.0],
-    [-52.5, -35.0],
-    [-52.5, 35.0],
-    [-17.5, 35.0],
-    [-17.5, -35.0],
-    [17.5, -35.0],
-    [17.5, 35.0],
-    [52.5, 35.0],
-    [52.5, -35.0],
-    [70.0, -35.0],
-    [70.0, -53.0],
-];
-
 fn models() -> Vec<(&'static str, TriangleMesh)> {
     let w = [-5.0, -1.0, 1.0, 5.0];
     vec![
-        ("T-peg", shapes::extrude(&T_PEG, -17.5, 17.5)),
-        ("U-block", shapes::extrude(&U_BLOCK, -17.5, 17.5)),
+        ("T-peg", shapes::t_peg()),
+        ("U-block", shapes::u_block()),
         (
             "plate with a square hole",
             shapes::rectilinear(&w, &w, &[0.0, 1.0], |i, j, _| !(i == 1 && j == 1)),
@@ -107,8 +82,8 @@ fn transformed(mesh: &TriangleMesh, pose: &Pose) -> TriangleMesh {
 
 #[test]
 fn the_leaning_peg_touches_along_the_towers_edge() {
-    let peg = Polyhedron::from_mesh(&shapes::extrude(&T_PEG, -17.5, 17.5)).expect("peg");
-    let block = Polyhedron::from_mesh(&shapes::extrude(&U_BLOCK, -17.5, 17.5)).expect("block");
+    let peg = Polyhedron::from_mesh(&shapes::t_peg()).expect("peg");
+    let block = Polyhedron::from_mesh(&shapes::u_block()).expect("block");
     let mut analyzer = Analyzer::new(peg, block, ContactSettings::new(0.5));
     let analysis = analyzer
         .analyze(&leaning_on_the_right_tower())
@@ -192,8 +167,8 @@ proptest! {
 
     #[test]
     fn contacts_are_independent_of_the_world_frame(world in rigid_transform()) {
-        let peg = Polyhedron::from_mesh(&shapes::extrude(&T_PEG, -17.5, 17.5)).expect("peg");
-        let block = shapes::extrude(&U_BLOCK, -17.5, 17.5);
+        let peg = Polyhedron::from_mesh(&shapes::t_peg()).expect("peg");
+        let block = shapes::u_block();
         let settings = ContactSettings::new(0.5);
         // Seated; upright part-way down; leaning on the right tower's inner edge.
         let poses = [
@@ -246,8 +221,8 @@ fn leaning_on_the_right_tower() -> Pose {
 #[test]
 fn a_noisy_pose_is_corrected_onto_its_contacts() {
     // The seated peg, tilted 3° out of plane and shifted: correction brings it back upright.
-    let peg = Polyhedron::from_mesh(&shapes::extrude(&T_PEG, -17.5, 17.5)).expect("peg");
-    let block = Polyhedron::from_mesh(&shapes::extrude(&U_BLOCK, -17.5, 17.5)).expect("block");
+    let peg = Polyhedron::from_mesh(&shapes::t_peg()).expect("peg");
+    let block = Polyhedron::from_mesh(&shapes::u_block()).expect("block");
     let mut analyzer = Analyzer::new(peg, block, ContactSettings::new(3.0));
     let noisy = Pose::from_parts(
         na::Translation3::new(0.6, 0.8, 2.0),

@@ -6,6 +6,44 @@ use std::collections::HashMap;
 
 use super::{Point, TriangleMesh};
 
+/// The real recording's T-shaped peg (profile in x–y, mm), extruded over z in [-17.5, 17.5].
+pub const T_PEG_PROFILE: [[f64; 2]; 8] = [
+    [-17.5, -35.0],
+    [-17.5, 35.0],
+    [-35.0, 35.0],
+    [-35.0, 53.0],
+    [35.0, 53.0],
+    [35.0, 35.0],
+    [17.5, 35.0],
+    [17.5, -35.0],
+];
+
+/// The real recording's U-block with its 35 mm slot (profile in x–y, mm), same extrusion.
+pub const U_BLOCK_PROFILE: [[f64; 2]; 12] = [
+    [-70.0, -53.0],
+    [-70.0, -35.0],
+    [-52.5, -35.0],
+    [-52.5, 35.0],
+    [-17.5, 35.0],
+    [-17.5, -35.0],
+    [17.5, -35.0],
+    [17.5, 35.0],
+    [52.5, 35.0],
+    [52.5, -35.0],
+    [70.0, -35.0],
+    [70.0, -53.0],
+];
+
+/// The T-peg of the real recording (`T_PEG_PROFILE` extruded 35 mm).
+pub fn t_peg() -> TriangleMesh {
+    extrude(&T_PEG_PROFILE, -17.5, 17.5)
+}
+
+/// The U-block of the real recording (`U_BLOCK_PROFILE` extruded 35 mm).
+pub fn u_block() -> TriangleMesh {
+    extrude(&U_BLOCK_PROFILE, -17.5, 17.5)
+}
+
 /// An axis-aligned box from `min` to `max`.
 pub fn cuboid(min: [f64; 3], max: [f64; 3]) -> TriangleMesh {
     rectilinear(
@@ -167,17 +205,6 @@ mod tests {
     use super::*;
     use crate::geom::Polyhedron;
 
-    const T_PEG: [[f64; 2]; 8] = [
-        [-17.5, -35.0],
-        [-17.5, 35.0],
-        [-35.0, 35.0],
-        [-35.0, 53.0],
-        [35.0, 53.0],
-        [35.0, 35.0],
-        [17.5, 35.0],
-        [17.5, -35.0],
-    ];
-
     fn counts(mesh: &TriangleMesh) -> (usize, usize, usize, usize) {
         let p = Polyhedron::from_mesh(mesh).expect("valid polyhedron");
         let concave = p.edges.iter().filter(|e| !e.convex).count();
@@ -191,12 +218,12 @@ mod tests {
 
     #[test]
     fn t_peg_profile_extrusion_matches_the_recorded_model() {
-        assert_eq!(counts(&extrude(&T_PEG, -17.5, 17.5)), (16, 10, 24, 2));
+        assert_eq!(counts(&t_peg()), (16, 10, 24, 2));
     }
 
     #[test]
     fn clockwise_profiles_are_reoriented() {
-        let mut reversed = T_PEG;
+        let mut reversed = T_PEG_PROFILE;
         reversed.reverse();
         assert_eq!(counts(&extrude(&reversed, 0.0, 1.0)), (16, 10, 24, 2));
     }
