@@ -13,7 +13,9 @@
 //! only the `apo` binary renders them.
 
 pub mod analysis;
+pub mod check;
 pub mod contact;
 pub mod dof;
 pub mod geom;
+pub mod lang;
 pub mod observe;

@@ -1,0 +1,231 @@
+//! Diagnostics of the parser and the checker: one [`Problem`] per error or warning, collected
+//! in a [`Report`] that renders deterministically (no colour) for tests and files.
+
+use std::fmt;
+use std::sync::Arc;
+
+use miette::{
+    Diagnostic, GraphicalReportHandler, GraphicalTheme, LabeledSpan, NamedSource, Severity,
+    SourceCode,
+};
+
+use super::ast::Span;
+
+/// A source text with its file name, shared by the problems that point into it.
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    inner: Arc<NamedSource<String>>,
+    text: Arc<str>,
+}
+
+impl SourceFile {
+    pub fn new(name: impl AsRef<str>, text: impl Into<String>) -> SourceFile {
+        let text: String = text.into();
+        SourceFile {
+            text: Arc::from(text.as_str()),
+            inner: Arc::new(NamedSource::new(name.as_ref(), text)),
+        }
+    }
+    pub fn name(&self) -> &str {
+        self.inner.name()
+    }
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+}
+
+/// Diagnostic codes, one per kind of problem.
+pub mod codes {
+    pub const SYNTAX: &str = "apo::parse::syntax";
+    pub const NESTING: &str = "apo::parse::nesting";
+    pub const LITERAL: &str = "apo::parse::literal";
+    pub const NAME: &str = "apo::check::name";
+    pub const DUPLICATE: &str = "apo::check::duplicate";
+    pub const TYPE: &str = "apo::check::type";
+    pub const UNIT: &str = "apo::check::unit";
+    pub const ARITY: &str = "apo::check::arity";
+    pub const DIRECTION: &str = "apo::check::direction";
+    pub const THRESHOLD: &str = "apo::check::threshold";
+    pub const PROGRAM: &str = "apo::check::program";
+    pub const SCENE: &str = "apo::check::scene";
+    pub const GEOMETRY: &str = "apo::check::geometry";
+    pub const INDICES: &str = "apo::check::indices";
+    pub const CONTRACT: &str = "apo::check::contract";
+    pub const UNUSED: &str = "apo::check::unused";
+    pub const UNREACHABLE: &str = "apo::check::unreachable";
+    pub const REPLAY: &str = "apo::check::replay";
+}
+
+/// One labelled span of a problem.
+#[derive(Debug, Clone)]
+pub struct Label {
+    pub span: Span,
+    pub text: String,
+    pub primary: bool,
+}
+
+/// One error or warning, with its location and a help line saying what would fix it.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{message}")]
+pub struct Problem {
+    pub code: &'static str,
+    pub severity: Severity,
+    pub message: String,
+    pub labels: Vec<Label>,
+    pub help: String,
+    pub file: Option<SourceFile>,
+}
+
+impl Problem {
+    pub fn error(code: &'static str, message: impl Into<String>) -> Problem {
+        Problem {
+            code,
+            severity: Severity::Error,
+            message: message.into(),
+            labels: Vec::new(),
+            help: String::new(),
+            file: None,
+        }
+    }
+    pub fn warning(code: &'static str, message: impl Into<String>) -> Problem {
+        Problem {
+            severity: Severity::Warning,
+            ..Problem::error(code, message)
+        }
+    }
+    /// The main location.
+    pub fn at(mut self, span: Span, text: impl Into<String>) -> Problem {
+        self.labels.push(Label {
+            span,
+            text: text.into(),
+            primary: true,
+        });
+        self
+    }
+    /// A further location.
+    pub fn also(mut self, span: Span, text: impl Into<String>) -> Problem {
+        self.labels.push(Label {
+            span,
+            text: text.into(),
+            primary: false,
+        });
+        self
+    }
+    pub fn help(mut self, help: impl Into<String>) -> Problem {
+        self.help = help.into();
+        self
+    }
+    pub fn in_file(mut self, source: &SourceFile) -> Problem {
+        self.file = Some(source.clone());
+        self
+    }
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+    /// Where the problem is (the first primary label), for sorting.
+    pub fn offset(&self) -> usize {
+        self.labels
+            .iter()
+            .find(|label| label.primary)
+            .or(self.labels.first())
+            .map(|label| label.span.start)
+            .unwrap_or(0)
+    }
+    pub fn file_name(&self) -> Option<&str> {
+        self.file.as_ref().map(SourceFile::name)
+    }
+}
+
+impl Diagnostic for Problem {
+    fn code<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        Some(Box::new(self.code))
+    }
+    fn severity(&self) -> Option<Severity> {
+        Some(self.severity)
+    }
+    fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
+        if self.help.is_empty() {
+            None
+        } else {
+            Some(Box::new(&self.help))
+        }
+    }
+    fn source_code(&self) -> Option<&dyn SourceCode> {
+        self.file
+            .as_ref()
+            .map(|source| source.inner.as_ref() as &dyn SourceCode)
+    }
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
+        if self.file.is_none() || self.labels.is_empty() {
+            return None;
+        }
+        Some(Box::new(self.labels.iter().map(|label| {
+            let text = (!label.text.is_empty()).then(|| label.text.clone());
+            if label.primary {
+                LabeledSpan::new_primary_with_span(text, label.span)
+            } else {
+                LabeledSpan::new_with_span(text, label.span)
+            }
+        })))
+    }
+}
+
+/// All problems of one run, in source order.
+#[derive(Debug, Clone, Default)]
+pub struct Report {
+    pub problems: Vec<Problem>,
+}
+
+impl Report {
+    pub fn new() -> Report {
+        Report::default()
+    }
+    pub fn push(&mut self, problem: Problem) {
+        self.problems.push(problem);
+    }
+    pub fn extend(&mut self, problems: impl IntoIterator<Item = Problem>) {
+        self.problems.extend(problems);
+    }
+    pub fn has_errors(&self) -> bool {
+        self.problems.iter().any(Problem::is_error)
+    }
+    pub fn errors(&self) -> impl Iterator<Item = &Problem> {
+        self.problems.iter().filter(|problem| problem.is_error())
+    }
+    pub fn warnings(&self) -> impl Iterator<Item = &Problem> {
+        self.problems.iter().filter(|problem| !problem.is_error())
+    }
+    pub fn is_empty(&self) -> bool {
+        self.problems.is_empty()
+    }
+    /// Orders problems by file and position (stable, so equal positions keep their order).
+    pub fn sort(&mut self) {
+        self.problems.sort_by(|a, b| {
+            (a.file_name().unwrap_or(""), a.offset())
+                .cmp(&(b.file_name().unwrap_or(""), b.offset()))
+        });
+    }
+    /// Renders every problem without colour, 100 columns wide, followed by a summary line.
+    pub fn render(&self) -> String {
+        let handler = GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor())
+            .with_width(100)
+            .with_links(false);
+        let mut out = String::new();
+        for problem in &self.problems {
+            // Rendering into a String cannot fail except on a formatter error, which a String
+            // never raises; fall back to the plain message if it ever does.
+            if handler.render_report(&mut out, problem).is_err() {
+                out.push_str(&problem.message);
+                out.push('\n');
+            }
+        }
+        let errors = self.errors().count();
+        let warnings = self.warnings().count();
+        out.push_str(&format!(
+            "{errors} error{}, {warnings} warning{}\n",
+            if errors == 1 { "" } else { "s" },
+            if warnings == 1 { "" } else { "s" }
+        ));
+        out
+    }
+}
