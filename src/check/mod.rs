@@ -1,1 +1,455 @@
-//! The static checker.
+//! The static checker (DESIGN §6): names, types, units and arity of a parsed program, then the
+//! DOF replay, each statement's contract checked on the indices of its source and target
+//! states, as given by a [`StateGeometry`]. Every problem found is reported, not just the first.
+
+pub mod contracts;
+pub mod facts;
+mod replay;
+pub mod scene;
+mod skills;
+mod suggest;
+pub mod types;
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use crate::lang::ast::*;
+use crate::lang::diagnostic::{codes, Problem, Report, SourceFile};
+use crate::lang::parse;
+
+pub use facts::{
+    ContactFact, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry, Triple,
+};
+pub use replay::state_pose;
+pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, SceneInfo};
+pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
+
+use replay::Replay;
+use skills::{
+    check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
+    Registry, StatementContext,
+};
+use types::{check_condition, check_value, Scope, Sink, Type};
+
+/// The outcome of checking a program: the tree (when it parses) and every problem found.
+#[derive(Debug, Clone)]
+pub struct CheckReport {
+    pub program: Option<Program>,
+    pub report: Report,
+}
+
+impl CheckReport {
+    pub fn has_errors(&self) -> bool {
+        self.report.has_errors()
+    }
+    pub fn render(&self) -> String {
+        self.report.render()
+    }
+}
+
+/// The program file could not be read at all.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+#[error("cannot read the program {}: {reason}", path.display())]
+#[diagnostic(
+    code(apo::check::io),
+    help("check the path and the file's permissions; a program is UTF-8 text")
+)]
+pub struct ProgramFileError {
+    pub path: PathBuf,
+    pub reason: String,
+}
+
+/// Reads, parses and checks the program at `path`; its scene is resolved relative to the
+/// program file and its geometry opened through `geometry`.
+pub fn check_program(
+    path: &Path,
+    geometry: &mut dyn GeometrySource,
+) -> Result<CheckReport, ProgramFileError> {
+    let text = std::fs::read_to_string(path).map_err(|error| ProgramFileError {
+        path: path.to_path_buf(),
+        reason: error.to_string(),
+    })?;
+    let file = SourceFile::new(path.display().to_string(), text);
+    let program = match parse(&file) {
+        Ok(program) => program,
+        Err(problems) => {
+            return Ok(CheckReport {
+                program: None,
+                report: Report { problems },
+            })
+        }
+    };
+    let mut problems = Vec::new();
+    let mut scene = None;
+    let mut opened: Option<Box<dyn StateGeometry>> = None;
+    if let Some(decl) = program.items().find_map(|item| match item {
+        Item::Scene(scene) => Some(scene),
+        _ => None,
+    }) {
+        let base = path.parent().unwrap_or(Path::new("."));
+        let scene_path = base.join(&decl.path.value);
+        match read_scene_info(&scene_path) {
+            Ok(info) => {
+                match geometry.open(&info) {
+                    Ok(state_geometry) => opened = Some(state_geometry),
+                    Err(failure) => problems.push(
+                        Problem::warning(codes::REPLAY, "the DOF replay is skipped")
+                            .at(decl.path.span, format!("no geometry for this scene: {failure}"))
+                            .help("names, types and units are checked; contracts and `expect` need the scene's contact analysis")
+                            .in_file(&file),
+                    ),
+                }
+                scene = Some(info);
+            }
+            Err(failure) => problems.push(
+                Problem::error(codes::SCENE, "the scene cannot be read")
+                    .at(decl.path.span, failure.reason)
+                    .help("the scene path is relative to the program file; it names a scene TOML or an APO pose.list")
+                    .in_file(&file),
+            ),
+        }
+    }
+    problems.extend(check_parsed(
+        &file,
+        &program,
+        scene.as_ref(),
+        opened.as_mut().map(|g| g as &mut dyn StateGeometry),
+    ));
+    let mut report = Report { problems };
+    report.sort();
+    Ok(CheckReport {
+        program: Some(program),
+        report,
+    })
+}
+
+/// Parses and checks a program text. `scene` (when known) checks the `hold` names;
+/// `geometry` (when given) enables the DOF replay.
+pub fn check_source(
+    file: &SourceFile,
+    scene: Option<&SceneInfo>,
+    geometry: Option<&mut dyn StateGeometry>,
+) -> CheckReport {
+    match parse(file) {
+        Ok(program) => {
+            let mut report = Report {
+                problems: check_parsed(file, &program, scene, geometry),
+            };
+            report.sort();
+            CheckReport {
+                program: Some(program),
+                report,
+            }
+        }
+        Err(problems) => CheckReport {
+            program: None,
+            report: Report { problems },
+        },
+    }
+}
+
+/// Every check on a parsed program; problems in program order.
+pub fn check_parsed(
+    file: &SourceFile,
+    program: &Program,
+    scene: Option<&SceneInfo>,
+    geometry: Option<&mut dyn StateGeometry>,
+) -> Vec<Problem> {
+    let library = stdlib();
+    let mut problems: Vec<Problem> = library.problems.clone();
+    let mut sink = Sink {
+        file,
+        problems: &mut problems,
+    };
+    check_header(&mut sink, program, scene);
+
+    // States.
+    let mut states: HashMap<&str, &StateDecl> = HashMap::new();
+    let mut state_order: Vec<&StateDecl> = Vec::new();
+    for state in program.states() {
+        if states.contains_key(state.name.text.as_str()) {
+            sink.push(
+                Problem::error(
+                    codes::DUPLICATE,
+                    format!("the state `{}` is declared twice", state.name.text),
+                )
+                .at(state.name.span, "declared again here")
+                .help("give each state its own name"),
+            );
+            continue;
+        }
+        states.insert(&state.name.text, state);
+        state_order.push(state);
+        check_state(&mut sink, state);
+    }
+    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+
+    // Skills: the stdlib's and the program's.
+    let mut own: Vec<SkillInfo> = Vec::new();
+    for decl in program.skills() {
+        let clash_stdlib = library
+            .skills
+            .iter()
+            .any(|skill| skill.name == decl.name.text);
+        let clash_own = own.iter().any(|skill| skill.name == decl.name.text);
+        if clash_stdlib || clash_own {
+            sink.push(
+                Problem::error(codes::DUPLICATE, format!("the skill `{}` is already defined", decl.name.text))
+                    .at(decl.name.span, if clash_stdlib { "the stdlib defines this skill" } else { "defined again here" })
+                    .help("give the skill its own name; the stdlib's skills are make_contact, make_contact_rot, slide, slide_rot, move and depart"),
+            );
+            continue;
+        }
+        own.push(SkillInfo::new(decl, file, false));
+    }
+    let registry = Registry::new(library.skills.iter().chain(own.iter()));
+    for skill in &own {
+        check_skill_decl(&mut sink, skill, &registry);
+    }
+    check_recursion(&mut sink, &own.iter().collect::<Vec<_>>());
+
+    // Tasks.
+    let context = StatementContext {
+        registry: &registry,
+        states: Some(&state_names),
+    };
+    let mut task_names = HashSet::new();
+    let mut used: HashSet<&str> = HashSet::new();
+    for task in program.tasks() {
+        if !task_names.insert(task.name.text.as_str()) {
+            sink.push(
+                Problem::error(
+                    codes::DUPLICATE,
+                    format!("the task `{}` is declared twice", task.name.text),
+                )
+                .at(task.name.span, "declared again here")
+                .help("give each task its own name"),
+            );
+        }
+        if state_names.contains(&task.from.text) {
+            used.insert(&task.from.text);
+        } else {
+            sink.push(unknown_state(&task.from, &state_names));
+        }
+        check_task(&mut sink, &context, task, &mut used);
+    }
+
+    for state in &state_order {
+        if !used.contains(state.name.text.as_str()) {
+            sink.push(
+                Problem::warning(
+                    codes::UNUSED,
+                    format!("the state `{}` is never used", state.name.text),
+                )
+                .at(state.name.span, "declared here")
+                .help("remove it, or use it as a task's `from` or as a `-> state` expectation"),
+            );
+        }
+    }
+
+    let mut replay = Replay::new(sink, &registry, states, geometry);
+    replay.check_expectations(&state_order);
+    for task in program.tasks() {
+        replay.task(task);
+    }
+    problems
+}
+
+fn check_header(sink: &mut Sink, program: &Program, scene: Option<&SceneInfo>) {
+    let scenes: Vec<&SceneDecl> = program
+        .items()
+        .filter_map(|item| match item {
+            Item::Scene(scene) => Some(scene),
+            _ => None,
+        })
+        .collect();
+    let holds: Vec<&HoldDecl> = program
+        .items()
+        .filter_map(|item| match item {
+            Item::Hold(hold) => Some(hold),
+            _ => None,
+        })
+        .collect();
+    let start = Span::new(0, 0);
+    if scenes.is_empty() {
+        sink.push(
+            Problem::error(codes::PROGRAM, "the program names no scene")
+                .at(start, "expected `scene \"…\"` at the top")
+                .help("add `scene \"scene.toml\"` (a scene TOML or an APO pose.list, relative to the program)"),
+        );
+    }
+    for extra in scenes.iter().skip(1) {
+        sink.push(
+            Problem::error(codes::DUPLICATE, "a program has one scene")
+                .at(extra.span, "a second scene")
+                .also(scenes[0].span, "the first")
+                .help("remove one of the `scene` lines"),
+        );
+    }
+    if holds.is_empty() {
+        sink.push(
+            Problem::error(
+                codes::PROGRAM,
+                "the program says nothing about the held object",
+            )
+            .at(
+                scenes.first().map_or(start, |scene| scene.span),
+                "expected `hold HELD in ENVIRONMENT`",
+            )
+            .help(match scene {
+                Some(info) => format!("add `hold {} in {}`", info.held, info.environment),
+                None => "add `hold HELD in ENVIRONMENT` after the scene".to_string(),
+            }),
+        );
+    }
+    for extra in holds.iter().skip(1) {
+        sink.push(
+            Problem::error(codes::DUPLICATE, "a program holds one object")
+                .at(extra.span, "a second `hold`")
+                .also(holds[0].span, "the first")
+                .help("remove one of the `hold` lines"),
+        );
+    }
+    let (Some(hold), Some(info)) = (holds.first(), scene) else {
+        return;
+    };
+    for (name, expected, role) in [
+        (&hold.held, &info.held, "held object"),
+        (&hold.environment, &info.environment, "environment"),
+    ] {
+        if name.text == *expected {
+            continue;
+        }
+        let known = info.objects.contains(&name.text)
+            || name.text == info.held
+            || name.text == info.environment;
+        let problem = if known {
+            Problem::error(
+                codes::SCENE,
+                format!("the scene's {role} is `{expected}`, not `{}`", name.text),
+            )
+            .at(
+                name.span,
+                format!(
+                    "the scene file makes this the {}",
+                    if name.text == info.held {
+                        "held object"
+                    } else {
+                        "environment"
+                    }
+                ),
+            )
+        } else {
+            Problem::error(codes::NAME, format!("unknown object `{}`", name.text))
+                .at(name.span, "not an object of the scene")
+        };
+        let mut objects = info.objects.clone();
+        for object in [&info.held, &info.environment] {
+            if !objects.contains(object) {
+                objects.push(object.clone());
+            }
+        }
+        objects.sort();
+        sink.push(problem.help(format!(
+            "write `hold {} in {}`; the scene's objects are {}",
+            info.held,
+            info.environment,
+            objects.join(", ")
+        )));
+    }
+}
+
+fn check_state(sink: &mut Sink, state: &StateDecl) {
+    let name = &state.name.text;
+    check_value(
+        sink,
+        Scope::Task,
+        &Expr::Vector(state.position.clone()),
+        Type::Displacement,
+        &format!("the position of `{name}`"),
+    );
+    if let Some(rotation) = &state.rotation {
+        check_value(
+            sink,
+            Scope::Task,
+            &Expr::Vector(rotation.clone()),
+            Type::Rotation,
+            &format!("the rotation of `{name}`"),
+        );
+    }
+    let Some(expect) = &state.expect else { return };
+    for (label, triple) in [("t", expect.translation), ("r", expect.rotation)] {
+        let sum: usize = triple.iter().sum();
+        if sum != 3 {
+            sink.push(
+                Problem::error(
+                    codes::INDICES,
+                    format!(
+                        "`{label}({},{},{})` does not add up to 3",
+                        triple[0], triple[1], triple[2]
+                    ),
+                )
+                .at(expect.span, format!("these add up to {sum}"))
+                .help(
+                    "maintaining + detaching + constraining = 3 for translation and for rotation",
+                ),
+            );
+        }
+    }
+    let over = |pair: Option<[usize; 2]>| pair.is_some_and(|[t, r]| t > 3 || r > 3);
+    if over(expect.restricted) || over(expect.singular) {
+        sink.push(
+            Problem::error(codes::INDICES, "a restricted or singular count is above 3")
+                .at(expect.span, "out of range")
+                .help("restricted and singular DOF counts are between 0 and 3 per component"),
+        );
+    }
+}
+
+fn check_task<'p>(
+    sink: &mut Sink,
+    context: &StatementContext,
+    task: &'p TaskDecl,
+    used: &mut HashSet<&'p str>,
+) {
+    let mut handlers = Vec::new();
+    let mark = |statement: &'p Statement, used: &mut HashSet<&'p str>| {
+        if let Some(target) = statement.target() {
+            used.insert(&target.text);
+        }
+    };
+    for item in task.body.items() {
+        match item {
+            TaskItem::Guard(guard) => {
+                check_condition(sink, Scope::Task, &guard.condition);
+                if let GuardAction::Recover { body, .. } = &guard.action {
+                    check_block(sink, Scope::Task, context, body);
+                    body.items().for_each(|s| mark(s, used));
+                }
+            }
+            TaskItem::OnError(handler) => {
+                handlers.push(handler.span);
+                check_block(sink, Scope::Task, context, &handler.body);
+                handler.body.items().for_each(|s| mark(s, used));
+            }
+            TaskItem::Statement(statement) => {
+                match statement {
+                    Statement::Call(call) => {
+                        check_call(sink, Scope::Task, context, call);
+                    }
+                    Statement::Motion(motion) => check_motion(sink, Scope::Task, context, motion),
+                    Statement::Abort(..) => {}
+                }
+                mark(statement, used);
+            }
+        }
+    }
+    if handlers.len() > 1 {
+        sink.push(
+            Problem::error(codes::DUPLICATE, "a task has one `on error` block")
+                .at(handlers[1], "a second handler")
+                .also(handlers[0], "the first")
+                .help("merge the two blocks into one"),
+        );
+    }
+}

@@ -46,6 +46,7 @@ pub mod codes {
     pub const ARITY: &str = "apo::check::arity";
     pub const DIRECTION: &str = "apo::check::direction";
     pub const THRESHOLD: &str = "apo::check::threshold";
+    pub const MOTION: &str = "apo::check::motion";
     pub const PROGRAM: &str = "apo::check::program";
     pub const SCENE: &str = "apo::check::scene";
     pub const GEOMETRY: &str = "apo::check::geometry";

@@ -21,6 +21,26 @@ pub fn format_program(program: &Program) -> String {
     out.out
 }
 
+/// Prints a condition as the formatter would.
+pub fn format_condition(condition: &Condition) -> String {
+    let mut printer = Printer {
+        out: String::new(),
+        depth: 0,
+    };
+    printer.condition(condition, false);
+    printer.out
+}
+
+/// Prints a contract predicate as the formatter would.
+pub fn format_predicate(predicate: &Predicate) -> String {
+    let mut printer = Printer {
+        out: String::new(),
+        depth: 0,
+    };
+    printer.predicate(predicate, false);
+    printer.out
+}
+
 struct Printer {
     out: String,
     depth: usize,

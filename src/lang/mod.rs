@@ -4,12 +4,12 @@
 
 pub mod ast;
 pub mod diagnostic;
-mod format;
+pub mod format;
 mod parser;
 pub mod units;
 
 pub use diagnostic::{Problem, Report, SourceFile};
-pub use format::format_program;
+pub use format::{format_condition, format_predicate, format_program};
 pub use parser::{parse, MAX_NESTING};
 
 /// Parses `text` (named `name` in diagnostics) and prints it in canonical form.

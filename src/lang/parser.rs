@@ -109,6 +109,8 @@ fn describe(rule: &Rule) -> Option<&'static str> {
         Rule::string => "a string",
         Rule::vector => "a vector `[x, y, z]`",
         Rule::arrow => "`-> state`",
+        Rule::comma => "`,`",
+        Rule::vector_end => "`]`",
         Rule::comment | Rule::comment_line => "a comment",
         Rule::blank => "a new line",
         Rule::top_item

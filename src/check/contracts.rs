@@ -1,0 +1,759 @@
+//! DOF contracts: the predicate vocabulary of `requires` / `ensures`, its validation in skill
+//! declarations and its evaluation on the facts of a source and a target state.
+//!
+//! Predicates (directions are normalised; `tol` is [`DIRECTION_TOLERANCE`]):
+//! - `maintaining(d)`: every regular contact keeps, `|n · d| ≤ tol`.
+//! - `detaching(d)`: translating along `d` is feasible and lifts off some contact (`n · d > tol`).
+//! - `blocked(d)`: translating along `d` is infeasible: a regular contact, or every alternative
+//!   of a singular group, has `n · d < −tol`.
+//! - `rotation_maintaining(a, c)`, `rotation_detaching(a, c)`, `rotation_blocked(a, c)`: the
+//!   same for the rotation about axis `a` through point `c`; a contact at `p` moves with
+//!   velocity `a × (p − c)` per radian, compared with `tol · max(|p − c|, 1 mm)`.
+//! - `singular(translation|rotation|any)`: the state has singular DOFs there.
+//! - `transition(component: from -> to)`, in `ensures` only: the indices change so (see
+//!   [`transition_holds`]).
+//! - a `flag` parameter: true when the call gives it.
+
+use std::collections::HashMap;
+
+use crate::geom::Vector;
+use crate::lang::ast::*;
+use crate::lang::diagnostic::{codes, Problem};
+
+use super::facts::{ContactFact, DofIndices, StateFacts, Triple};
+use super::suggest::did_you_mean;
+use super::types::{check_value, ParamInfo, Scope, Sink, Type};
+
+/// Cosine tolerance of "tangent" (≈ 0.6°): directions written with two decimals still count.
+pub const DIRECTION_TOLERANCE: f64 = 0.01;
+
+const DIRECTION_PREDICATES: &[&str] = &["maintaining", "detaching", "blocked"];
+const ROTATION_PREDICATES: &[&str] = &[
+    "rotation_maintaining",
+    "rotation_detaching",
+    "rotation_blocked",
+];
+const COMPONENTS: &[&str] = &["translation", "rotation", "any"];
+const KINDS: &[&str] = &["maintaining", "detaching", "constraining", "singular"];
+
+fn all_predicates() -> impl Iterator<Item = &'static str> {
+    DIRECTION_PREDICATES
+        .iter()
+        .chain(ROTATION_PREDICATES)
+        .chain(["singular", "transition"].iter())
+        .copied()
+}
+
+/// Checks a contract's predicate in its skill's scope.
+pub fn validate(sink: &mut Sink, scope: Scope, kind: ContractKind, predicate: &Predicate) {
+    match predicate {
+        Predicate::Call { name, args, span } => {
+            let expected: &[Type] = if DIRECTION_PREDICATES.contains(&name.text.as_str()) {
+                &[Type::Direction]
+            } else if ROTATION_PREDICATES.contains(&name.text.as_str()) {
+                &[Type::Direction, Type::Point]
+            } else if name.text == "singular" {
+                match args.as_slice() {
+                    [Expr::Ref(component)] if COMPONENTS.contains(&component.text.as_str()) => {}
+                    _ => sink.push(
+                        Problem::error(codes::TYPE, "`singular` takes a component")
+                            .at(*span, "expected `translation`, `rotation` or `any`")
+                            .help("write `singular(translation)`, `singular(rotation)` or `singular(any)`"),
+                    ),
+                }
+                return;
+            } else {
+                sink.push(
+                    Problem::error(codes::NAME, format!("unknown predicate `{}`", name.text))
+                        .at(name.span, "not a DOF predicate")
+                        .help(match did_you_mean(&name.text, all_predicates()) {
+                            Some(close) => format!("did you mean `{close}`?"),
+                            None => format!(
+                                "the predicates are {}",
+                                all_predicates().collect::<Vec<_>>().join(", ")
+                            ),
+                        }),
+                );
+                return;
+            };
+            if args.len() != expected.len() {
+                let shape = if expected.len() == 1 {
+                    format!("`{}(dir)`", name.text)
+                } else {
+                    format!("`{}(axis, centre)`", name.text)
+                };
+                sink.push(
+                    Problem::error(
+                        codes::ARITY,
+                        format!(
+                            "`{}` takes {} argument{}, not {}",
+                            name.text,
+                            expected.len(),
+                            if expected.len() == 1 { "" } else { "s" },
+                            args.len()
+                        ),
+                    )
+                    .at(*span, "wrong number of arguments")
+                    .help(format!("write {shape}")),
+                );
+                return;
+            }
+            for (arg, ty) in args.iter().zip(expected) {
+                check_value(sink, scope, arg, *ty, &format!("the argument of `{}`", name.text));
+            }
+        }
+        Predicate::Transition {
+            component,
+            from,
+            to,
+            span,
+        } => {
+            if kind == ContractKind::Requires {
+                sink.push(
+                    Problem::error(codes::TYPE, "`transition` compares the source and the target state")
+                        .at(*span, "in a `requires`")
+                        .help("a `requires` sees only the source state: move this to an `ensures`"),
+                );
+            }
+            for (word, allowed, what) in [
+                (component, COMPONENTS, "component"),
+                (from, KINDS, "DOF kind"),
+                (to, KINDS, "DOF kind"),
+            ] {
+                if !allowed.contains(&word.text.as_str()) {
+                    sink.push(
+                        Problem::error(codes::NAME, format!("unknown {what} `{}`", word.text))
+                            .at(word.span, format!("not a {what}"))
+                            .help(format!("a {what} is one of {}", allowed.join(", "))),
+                    );
+                }
+            }
+            if from.text == to.text {
+                sink.push(
+                    Problem::error(codes::TYPE, "a transition needs two different DOF kinds")
+                        .at(*span, "from and to are the same")
+                        .help("write e.g. `transition(translation: maintaining -> detaching)`"),
+                );
+            }
+        }
+        Predicate::Flag(name) => match scope.lookup(&name.text) {
+            Some(ParamInfo {
+                ty: Some(Type::Flag) | None,
+                ..
+            }) => {}
+            Some(param) => sink.push(
+                Problem::error(codes::TYPE, format!("`{}` is not a flag", name.text))
+                    .at(name.span, format!("`{}` is {}", name.text, param.ty.map_or("unknown", Type::noun)))
+                    .help("a bare name in a contract must be a `flag` parameter, e.g. `precise: flag`"),
+            ),
+            None => sink.push(
+                Problem::error(codes::NAME, format!("unknown name `{}`", name.text))
+                    .at(name.span, "not a parameter")
+                    .help("a bare name in a contract is a `flag` parameter of the skill; a predicate needs arguments, e.g. `maintaining(dir)`"),
+            ),
+        },
+        Predicate::Not(inner, _) => validate(sink, scope, kind, inner),
+        Predicate::And(operands, _) | Predicate::Or(operands, _) => {
+            for operand in operands {
+                validate(sink, scope, kind, operand);
+            }
+        }
+    }
+}
+
+/// Resolves a contract's argument expressions to values.
+pub trait Values {
+    /// A direction (unnormalised, unitless) or a point in millimetres.
+    fn vector(&self, expr: &Expr) -> Option<Vector>;
+    /// Whether the flag parameter is given.
+    fn flag(&self, name: &str) -> bool;
+}
+
+/// A named state and its facts.
+#[derive(Clone, Copy)]
+pub struct NamedFacts<'a> {
+    pub name: &'a str,
+    pub facts: &'a StateFacts,
+}
+
+/// The result of evaluating a predicate, with the reason in words.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    pub holds: bool,
+    pub why: String,
+    /// A concrete fix, e.g. a direction that would satisfy the predicate.
+    pub suggestion: Option<String>,
+    /// The parameter whose value decides the predicate (for the label).
+    pub culprit: Option<String>,
+}
+
+impl Verdict {
+    fn new(holds: bool, why: impl Into<String>) -> Verdict {
+        Verdict {
+            holds,
+            why: why.into(),
+            suggestion: None,
+            culprit: None,
+        }
+    }
+}
+
+/// Formats a number for messages: at most 3 decimals, no trailing zeros.
+pub fn num(value: f64) -> String {
+    let rounded = (value * 1000.0).round() / 1000.0;
+    let rounded = if rounded == 0.0 { 0.0 } else { rounded };
+    format!("{rounded}")
+}
+
+pub fn vec3(v: &Vector) -> String {
+    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
+}
+
+fn culprit_of(expr: &Expr) -> Option<String> {
+    match expr {
+        Expr::Ref(name) => Some(name.text.clone()),
+        _ => None,
+    }
+}
+
+/// Evaluates a predicate: `requires` on the source, `ensures` on the target (and the source for
+/// `transition` and for what is new).
+pub fn evaluate(
+    predicate: &Predicate,
+    kind: ContractKind,
+    source: NamedFacts,
+    target: NamedFacts,
+    values: &dyn Values,
+) -> Verdict {
+    let state = match kind {
+        ContractKind::Requires => source,
+        ContractKind::Ensures => target,
+    };
+    match predicate {
+        Predicate::Call { name, args, .. } => {
+            let name = name.text.as_str();
+            let culprit = args.first().and_then(culprit_of);
+            let mut verdict = if name == "singular" {
+                let component = match args.first() {
+                    Some(Expr::Ref(word)) => word.text.as_str(),
+                    _ => "any",
+                };
+                singular(state, component)
+            } else {
+                let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
+                    return Verdict::new(true, "the direction is not known");
+                };
+                if dir.norm() <= 1e-12 {
+                    // Reported as a zero direction already.
+                    return Verdict::new(true, "the direction is zero");
+                }
+                let dir = dir.normalize();
+                if DIRECTION_PREDICATES.contains(&name) {
+                    translation_predicate(name, dir, state, source, kind)
+                } else {
+                    let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
+                        return Verdict::new(true, "the rotation centre is not known");
+                    };
+                    rotation_predicate(name, dir, centre, state, source, kind)
+                }
+            };
+            verdict.culprit = verdict.culprit.or(culprit);
+            verdict
+        }
+        Predicate::Transition {
+            component,
+            from,
+            to,
+            ..
+        } => {
+            let (holds, why) = transition_holds(
+                &component.text,
+                &from.text,
+                &to.text,
+                &source.facts.indices,
+                &target.facts.indices,
+            );
+            Verdict::new(
+                holds,
+                format!(
+                    "{} → {}: {why}",
+                    describe_indices(source),
+                    describe_indices(target)
+                ),
+            )
+        }
+        Predicate::Flag(name) => {
+            let given = values.flag(&name.text);
+            Verdict::new(
+                given,
+                if given {
+                    format!("`{}` is given", name.text)
+                } else {
+                    format!("`{}` is not given", name.text)
+                },
+            )
+        }
+        Predicate::Not(inner, _) => {
+            let inner = evaluate(inner, kind, source, target, values);
+            Verdict {
+                holds: !inner.holds,
+                ..inner
+            }
+        }
+        Predicate::And(operands, _) => {
+            let mut last = Verdict::new(true, "");
+            for operand in operands {
+                last = evaluate(operand, kind, source, target, values);
+                if !last.holds {
+                    return last;
+                }
+            }
+            last
+        }
+        Predicate::Or(operands, _) => {
+            let verdicts: Vec<Verdict> = operands
+                .iter()
+                .map(|operand| evaluate(operand, kind, source, target, values))
+                .collect();
+            if let Some(holding) = verdicts.iter().find(|verdict| verdict.holds) {
+                return holding.clone();
+            }
+            Verdict {
+                holds: false,
+                why: verdicts
+                    .iter()
+                    .map(|verdict| verdict.why.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                suggestion: verdicts
+                    .iter()
+                    .find_map(|verdict| verdict.suggestion.clone()),
+                culprit: verdicts.iter().find_map(|verdict| verdict.culprit.clone()),
+            }
+        }
+    }
+}
+
+pub fn describe_indices(state: NamedFacts) -> String {
+    let indices = &state.facts.indices;
+    let mut text = format!("`{}` {indices}", state.name);
+    if indices.singular != [0, 0] {
+        text.push_str(&format!(
+            " singular({},{})",
+            indices.singular[0], indices.singular[1]
+        ));
+    }
+    text
+}
+
+fn describe_contact(contact: &ContactFact) -> String {
+    format!(
+        "the contact at {} (normal {})",
+        vec3(&contact.point.coords),
+        vec3(&contact.normal)
+    )
+}
+
+fn singular(state: NamedFacts, component: &str) -> Verdict {
+    let [t, r] = state.facts.indices.singular;
+    let count = match component {
+        "translation" => t,
+        "rotation" => r,
+        _ => t + r,
+    };
+    Verdict::new(
+        count > 0,
+        format!("`{}` has {count} singular {component} DOF", state.name),
+    )
+}
+
+/// `n · motion` per contact: the rate at which the motion opens (> 0) or closes (< 0) it,
+/// and the tolerance of "zero" for that contact.
+fn rates(
+    facts: &StateFacts,
+    motion: impl Fn(&ContactFact) -> (f64, f64),
+) -> Vec<(&ContactFact, f64, f64)> {
+    facts
+        .contacts
+        .iter()
+        .map(|contact| {
+            let (rate, tol) = motion(contact);
+            (contact, rate, tol)
+        })
+        .collect()
+}
+
+/// A motion is feasible when no regular contact closes and every singular group has an
+/// alternative that does not close. Returns the first obstacle.
+fn obstacle<'a>(rates: &[(&'a ContactFact, f64, f64)]) -> Option<(&'a ContactFact, f64)> {
+    let mut groups: HashMap<usize, Vec<(&ContactFact, f64, f64)>> = HashMap::new();
+    for &(contact, rate, tol) in rates {
+        match contact.group {
+            None if rate < -tol => return Some((contact, rate)),
+            None => {}
+            Some(group) => groups.entry(group).or_default().push((contact, rate, tol)),
+        }
+    }
+    let mut keys: Vec<usize> = groups.keys().copied().collect();
+    keys.sort_unstable();
+    for key in keys {
+        let alternatives = &groups[&key];
+        if alternatives.iter().all(|(_, rate, tol)| *rate < -*tol) {
+            return alternatives
+                .first()
+                .map(|(contact, rate, _)| (*contact, *rate));
+        }
+    }
+    None
+}
+
+fn is_new(contact: &ContactFact, source: &StateFacts) -> bool {
+    !source
+        .contacts
+        .iter()
+        .any(|old| old.features == contact.features)
+}
+
+/// The state a predicate is evaluated on, the source (to tell new contacts) and the clause.
+#[derive(Clone, Copy)]
+struct Situation<'a> {
+    state: NamedFacts<'a>,
+    source: NamedFacts<'a>,
+    kind: ContractKind,
+}
+
+fn motion_verdict(
+    name: &str,
+    what: &str,
+    rates: &[(&ContactFact, f64, f64)],
+    situation: Situation,
+    tangent: Option<Vector>,
+    into_new: impl Fn(&ContactFact) -> Option<String>,
+) -> Verdict {
+    let Situation {
+        state,
+        source,
+        kind,
+    } = situation;
+    let regular = rates
+        .iter()
+        .filter(|(contact, _, _)| contact.group.is_none());
+    let blocker = obstacle(rates);
+    match name {
+        "maintaining" => {
+            let breaking: Vec<_> = regular.filter(|(_, rate, tol)| rate.abs() > *tol).collect();
+            match breaking.first() {
+                None => Verdict::new(
+                    true,
+                    format!("{what} keeps every contact of `{}`", state.name),
+                ),
+                Some((contact, rate, _)) => {
+                    let effect = if *rate < 0.0 {
+                        "presses into"
+                    } else {
+                        "lifts off"
+                    };
+                    let mut verdict = Verdict::new(
+                        false,
+                        format!(
+                            "{what} {effect} {} of `{}` (rate {})",
+                            describe_contact(contact),
+                            state.name,
+                            num(*rate)
+                        ),
+                    );
+                    verdict.suggestion = tangent.map(|tangent| {
+                        format!("the part tangent to every contact is {}", vec3(&tangent))
+                    });
+                    verdict
+                }
+            }
+        }
+        "detaching" => match blocker {
+            Some((contact, rate)) => Verdict::new(
+                false,
+                format!(
+                    "{what} presses into {} of `{}` (rate {})",
+                    describe_contact(contact),
+                    state.name,
+                    num(rate)
+                ),
+            ),
+            None => {
+                let lifts = rates.iter().any(|(_, rate, tol)| *rate > *tol);
+                if lifts {
+                    Verdict::new(
+                        true,
+                        format!("{what} lifts off a contact of `{}`", state.name),
+                    )
+                } else {
+                    let mut verdict = Verdict::new(
+                        false,
+                        format!("{what} lifts off no contact of `{}`", state.name),
+                    );
+                    verdict.suggestion = state.facts.contacts.first().map(|contact| {
+                        format!(
+                            "moving along {}, the normal of the contact at {}, lifts it off",
+                            vec3(&contact.normal),
+                            vec3(&contact.point.coords)
+                        )
+                    });
+                    verdict
+                }
+            }
+        },
+        _ => match blocker {
+            Some((contact, rate)) => Verdict::new(
+                true,
+                format!(
+                    "{} of `{}` opposes {what} (rate {})",
+                    describe_contact(contact),
+                    state.name,
+                    num(rate)
+                ),
+            ),
+            None => {
+                let new: Vec<&ContactFact> = if kind == ContractKind::Ensures {
+                    state
+                        .facts
+                        .contacts
+                        .iter()
+                        .filter(|contact| is_new(contact, source.facts))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                let mut verdict = if kind == ContractKind::Ensures && new.is_empty() {
+                    Verdict::new(
+                        false,
+                        format!(
+                            "`{}` has no contact that `{}` lacks, so nothing stops {what}",
+                            state.name, source.name
+                        ),
+                    )
+                } else if let Some(contact) = new.first() {
+                    let rate = rates
+                        .iter()
+                        .find(|(c, _, _)| std::ptr::eq(*c, *contact))
+                        .map_or(0.0, |(_, rate, _)| *rate);
+                    Verdict::new(
+                        false,
+                        format!(
+                            "the new {} in `{}` does not oppose {what}: the motion {} it (rate {})",
+                            describe_contact(contact).trim_start_matches("the "),
+                            state.name,
+                            if rate > 0.0 { "leaves" } else { "slides along" },
+                            num(rate)
+                        ),
+                    )
+                } else {
+                    Verdict::new(
+                        false,
+                        format!("no contact of `{}` opposes {what}", state.name),
+                    )
+                };
+                verdict.suggestion = new.first().and_then(|contact| into_new(contact));
+                verdict
+            }
+        },
+    }
+}
+
+fn translation_predicate(
+    name: &str,
+    dir: Vector,
+    state: NamedFacts,
+    source: NamedFacts,
+    kind: ContractKind,
+) -> Verdict {
+    let rates = rates(state.facts, |contact| {
+        (contact.normal.dot(&dir), DIRECTION_TOLERANCE)
+    });
+    // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals).
+    let mut basis: Vec<Vector> = Vec::new();
+    for contact in state.facts.contacts.iter().filter(|c| c.group.is_none()) {
+        let mut n = contact.normal.into_inner();
+        for b in &basis {
+            n -= *b * b.dot(&n);
+        }
+        if n.norm() > 1e-9 {
+            basis.push(n.normalize());
+        }
+    }
+    let mut tangent = dir;
+    for b in &basis {
+        tangent -= *b * b.dot(&tangent);
+    }
+    let tangent = (tangent.norm() > 1e-6).then(|| tangent.normalize());
+    motion_verdict(
+        name,
+        &format!("moving along {}", vec3(&dir)),
+        &rates,
+        Situation {
+            state,
+            source,
+            kind,
+        },
+        tangent,
+        |contact| {
+            Some(format!(
+                "a direction into it is {}",
+                vec3(&(-contact.normal.into_inner()))
+            ))
+        },
+    )
+}
+
+fn rotation_predicate(
+    name: &str,
+    axis: Vector,
+    centre: Vector,
+    state: NamedFacts,
+    source: NamedFacts,
+    kind: ContractKind,
+) -> Verdict {
+    let rates = rates(state.facts, |contact| {
+        let lever = contact.point.coords - centre;
+        let velocity = axis.cross(&lever);
+        (
+            contact.normal.dot(&velocity),
+            DIRECTION_TOLERANCE * lever.norm().max(1.0),
+        )
+    });
+    let plain = name.trim_start_matches("rotation_");
+    motion_verdict(
+        plain,
+        &format!(
+            "rotating about {} through {} mm",
+            vec3(&axis),
+            vec3(&centre)
+        ),
+        &rates,
+        Situation {
+            state,
+            source,
+            kind,
+        },
+        None,
+        |_| Some("reverse the axis to rotate the other way".to_string()),
+    )
+}
+
+fn triple_of(indices: &DofIndices, component: usize) -> Triple {
+    if component == 0 {
+        indices.translation
+    } else {
+        indices.rotation
+    }
+}
+
+fn count(triple: Triple, kind: &str) -> usize {
+    match kind {
+        "maintaining" => triple.maintaining,
+        "detaching" => triple.detaching,
+        _ => triple.constraining,
+    }
+}
+
+/// Whether the indices change as `from -> to` in `component` (translation, rotation or any):
+/// - regular kinds `a -> b`: the count of `a` falls and the count of `b` grows;
+/// - `maintaining -> singular`: the restricted DOF grows and the target has singular DOFs
+///   (singular DOFs are counted as maintaining, so the maintaining count need not fall);
+/// - `singular -> b`: the source has singular DOFs and the count of `b` grows;
+/// - `a -> singular` for another `a`: the count of `a` falls and the target has singular DOFs.
+pub fn transition_holds(
+    component: &str,
+    from: &str,
+    to: &str,
+    source: &DofIndices,
+    target: &DofIndices,
+) -> (bool, String) {
+    let components: &[(usize, &str)] = match component {
+        "translation" => &[(0, "translation")],
+        "rotation" => &[(1, "rotation")],
+        _ => &[(0, "translation"), (1, "rotation")],
+    };
+    let mut reasons = Vec::new();
+    for &(index, label) in components {
+        let (s, t) = (triple_of(source, index), triple_of(target, index));
+        let restricted = (source.restricted[index], target.restricted[index]);
+        let singular = (source.singular[index], target.singular[index]);
+        let (holds, why) = match (from, to) {
+            ("maintaining", "singular") => (
+                restricted.1 > restricted.0 && singular.1 > 0,
+                format!(
+                    "{label}: restricted {} → {}, singular {} → {}",
+                    restricted.0, restricted.1, singular.0, singular.1
+                ),
+            ),
+            ("singular", to) => (
+                singular.0 > 0 && count(t, to) > count(s, to),
+                format!(
+                    "{label}: singular {} in the source, {to} {} → {}",
+                    singular.0,
+                    count(s, to),
+                    count(t, to)
+                ),
+            ),
+            (from, "singular") => (
+                count(t, from) < count(s, from) && singular.1 > 0,
+                format!(
+                    "{label}: {from} {} → {}, singular {} → {}",
+                    count(s, from),
+                    count(t, from),
+                    singular.0,
+                    singular.1
+                ),
+            ),
+            (from, to) => (
+                count(t, from) < count(s, from) && count(t, to) > count(s, to),
+                format!(
+                    "{label}: {from} {} → {}, {to} {} → {}",
+                    count(s, from),
+                    count(t, from),
+                    count(s, to),
+                    count(t, to)
+                ),
+            ),
+        };
+        if holds {
+            return (true, why);
+        }
+        reasons.push(why);
+    }
+    (false, reasons.join("; "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn indices(
+        t: [usize; 3],
+        r: [usize; 3],
+        restricted: [usize; 2],
+        singular: [usize; 2],
+    ) -> DofIndices {
+        DofIndices {
+            translation: Triple::new(t[0], t[1], t[2]),
+            rotation: Triple::new(r[0], r[1], r[2]),
+            restricted,
+            singular,
+        }
+    }
+
+    #[test]
+    fn transitions_follow_the_design_table() {
+        let free = indices([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
+        let vertex = indices([2, 1, 0], [3, 0, 0], [1, 0], [0, 0]);
+        assert!(transition_holds("translation", "maintaining", "detaching", &free, &vertex).0);
+        assert!(!transition_holds("rotation", "maintaining", "detaching", &free, &vertex).0);
+        assert!(transition_holds("any", "detaching", "maintaining", &vertex, &free).0);
+        // A vertex reaching an edge: singular, restricted translation grows.
+        let on_edge = indices([2, 1, 0], [3, 0, 0], [2, 0], [1, 0]);
+        assert!(transition_holds("translation", "maintaining", "singular", &vertex, &on_edge).0);
+        let seated = indices([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
+        assert!(transition_holds("any", "singular", "constraining", &on_edge, &seated).0);
+        assert!(!transition_holds("any", "singular", "constraining", &vertex, &seated).0);
+    }
+}

@@ -1,0 +1,737 @@
+//! The replay over the program: each call's arguments bound to its skill's parameters, the
+//! effective `until` condition compared with the task's guards, statements that can never run,
+//! and the DOF replay of DESIGN §6 (contracts evaluated on the source and target states).
+
+use std::collections::HashMap;
+
+use crate::geom::{na, Pose, Vector};
+use crate::lang::ast::*;
+use crate::lang::diagnostic::{codes, Problem};
+use crate::lang::format::{format_condition, format_predicate};
+use crate::lang::units::Dimension;
+
+use super::contracts::{self, describe_indices, num, NamedFacts, Values};
+use super::facts::{StateFacts, StateGeometry};
+use super::skills::{Registry, SkillInfo};
+use super::types::{is_magnitude, Sink};
+
+/// How deep references may chain (`until` → default → parameter …) before giving up.
+const MAX_RESOLVE: usize = 16;
+
+/// A call's arguments bound to its skill's parameters.
+pub struct Binding<'a> {
+    pub skill: &'a SkillInfo,
+    pub call: &'a Call,
+}
+
+/// An expression and whether it is written in the call (so that a label can point at it).
+#[derive(Clone, Copy)]
+struct Resolved<'a> {
+    expr: &'a Expr,
+    in_call: bool,
+}
+
+impl<'a> Binding<'a> {
+    fn value_of(&self, param: &str) -> Option<Resolved<'a>> {
+        if let Some(arg) = self.call.args.iter().find(|arg| arg.name.text == param) {
+            return Some(Resolved {
+                expr: &arg.value,
+                in_call: true,
+            });
+        }
+        self.skill
+            .param(param)?
+            .default
+            .as_ref()
+            .map(|expr| Resolved {
+                expr,
+                in_call: false,
+            })
+    }
+
+    /// Follows parameter references to a literal.
+    fn resolve(&self, mut current: Resolved<'a>) -> Option<Resolved<'a>> {
+        for _ in 0..MAX_RESOLVE {
+            match current.expr {
+                Expr::Ref(name) => current = self.value_of(&name.text)?,
+                _ => return Some(current),
+            }
+        }
+        None
+    }
+
+    fn resolve_expr(&self, expr: &'a Expr, in_call: bool) -> Option<Resolved<'a>> {
+        self.resolve(Resolved { expr, in_call })
+    }
+
+    /// The `until` condition in effect: the call's, or the skill's default.
+    fn until(&self) -> Option<(&'a Condition, bool)> {
+        if let Some(until) = &self.call.until {
+            return Some((until, true));
+        }
+        let resolved = self.resolve(self.value_of("until")?)?;
+        match resolved.expr {
+            Expr::Condition(condition) => Some((condition, resolved.in_call)),
+            _ => None,
+        }
+    }
+
+    /// The span of the argument for `param` when the call writes it.
+    fn arg_span(&self, param: &str) -> Option<Span> {
+        self.call
+            .args
+            .iter()
+            .find(|arg| arg.name.text == param)
+            .map(|arg| arg.span)
+    }
+
+    /// A condition reference resolved to the condition it names.
+    fn condition_of(&self, name: &Name, in_call: bool) -> Option<(&'a Condition, bool)> {
+        let value = if in_call {
+            None
+        } else {
+            self.value_of(&name.text)
+        }?;
+        let resolved = self.resolve(value)?;
+        match resolved.expr {
+            Expr::Condition(condition) => Some((condition, resolved.in_call)),
+            _ => None,
+        }
+    }
+}
+
+fn vector_value(expr: &Expr) -> Option<Vector> {
+    match expr {
+        Expr::Vector(vector) => {
+            let [x, y, z] = vector.components;
+            let convert = |value: f64| vector.unit.map_or(value, |unit| unit.to_base(value));
+            Some(Vector::new(convert(x), convert(y), convert(z)))
+        }
+        _ => None,
+    }
+}
+
+impl Values for Binding<'_> {
+    fn vector(&self, expr: &Expr) -> Option<Vector> {
+        // Contract arguments live in the skill's declaration.
+        let resolved = match expr {
+            Expr::Ref(name) => self.resolve(self.value_of(&name.text)?)?,
+            other => Resolved {
+                expr: other,
+                in_call: false,
+            },
+        };
+        vector_value(resolved.expr)
+    }
+    fn flag(&self, name: &str) -> bool {
+        self.call
+            .flag
+            .as_ref()
+            .is_some_and(|flag| flag.text == name)
+    }
+}
+
+/// A limit a guard puts on a measure: the task aborts above it.
+struct GuardLimit {
+    dimension: Dimension,
+    limit: f64,
+    text: String,
+    span: Span,
+}
+
+/// The force and torque magnitudes the task's guards abort at.
+fn guard_limits(task: &TaskDecl) -> Vec<GuardLimit> {
+    fn collect(condition: &Condition, out: &mut Vec<GuardLimit>) {
+        match condition {
+            Condition::Or(operands, _) => operands.iter().for_each(|c| collect(c, out)),
+            Condition::Compare(comparison)
+                if is_magnitude(&comparison.measure)
+                    && matches!(comparison.op, CompareOp::Greater | CompareOp::GreaterEqual) =>
+            {
+                let dimension = match comparison.measure {
+                    Measure::Force { .. } => Dimension::Force,
+                    Measure::Torque { .. } => Dimension::Torque,
+                    _ => return,
+                };
+                if let Expr::Quantity(Quantity {
+                    value,
+                    unit: Some(unit),
+                    ..
+                }) = &comparison.value
+                {
+                    if unit.dimension() == dimension {
+                        out.push(GuardLimit {
+                            dimension,
+                            limit: unit.to_base(*value),
+                            text: format_condition(condition),
+                            span: comparison.span,
+                        });
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut limits = Vec::new();
+    for item in task.body.items() {
+        if let TaskItem::Guard(guard) = item {
+            collect(&guard.condition, &mut limits);
+        }
+    }
+    limits
+}
+
+/// A threshold of an `until` condition that the motion must reach.
+struct Reach {
+    dimension: Dimension,
+    text: String,
+    span: Option<Span>,
+}
+
+/// The force or torque threshold that every way of satisfying `condition` has to exceed,
+/// if it is at or above a guard limit (so the guard always fires first).
+fn blocked_by_guard(
+    condition: &Condition,
+    in_call: bool,
+    binding: Option<&Binding>,
+    limits: &[GuardLimit],
+    depth: usize,
+) -> Option<(Reach, usize)> {
+    if depth > MAX_RESOLVE {
+        return None;
+    }
+    match condition {
+        Condition::Compare(comparison) => {
+            if !matches!(comparison.op, CompareOp::Greater | CompareOp::GreaterEqual) {
+                return None;
+            }
+            let dimension = match comparison.measure {
+                Measure::Force { .. } => Dimension::Force,
+                Measure::Torque { .. } => Dimension::Torque,
+                _ => return None,
+            };
+            let resolved = match binding {
+                Some(binding) => binding.resolve_expr(&comparison.value, in_call)?,
+                None => Resolved {
+                    expr: &comparison.value,
+                    in_call,
+                },
+            };
+            let Expr::Quantity(Quantity {
+                value,
+                unit: Some(unit),
+                span,
+            }) = resolved.expr
+            else {
+                return None;
+            };
+            if unit.dimension() != dimension {
+                return None;
+            }
+            let value = unit.to_base(*value);
+            let (index, _) = limits
+                .iter()
+                .enumerate()
+                .filter(|(_, limit)| limit.dimension == dimension && value >= limit.limit)
+                .min_by(|a, b| a.1.limit.total_cmp(&b.1.limit))?;
+            Some((
+                Reach {
+                    dimension,
+                    text: format!("{} {}", num(value), dimension.base_symbol()),
+                    span: resolved.in_call.then_some(*span),
+                },
+                index,
+            ))
+        }
+        Condition::And(operands, _) => operands
+            .iter()
+            .find_map(|c| blocked_by_guard(c, in_call, binding, limits, depth + 1)),
+        Condition::Or(operands, _) => {
+            let all: Vec<_> = operands
+                .iter()
+                .map(|c| blocked_by_guard(c, in_call, binding, limits, depth + 1))
+                .collect();
+            if all.iter().all(Option::is_some) {
+                all.into_iter().next().flatten()
+            } else {
+                None
+            }
+        }
+        Condition::Not(..) => None,
+        Condition::Ref(name) => {
+            let (inner, inner_in_call) = binding?.condition_of(name, in_call)?;
+            blocked_by_guard(inner, inner_in_call, binding, limits, depth + 1)
+        }
+    }
+}
+
+/// Bounds per measure, to find conjunctions that can never hold.
+#[derive(Clone, Copy)]
+struct Interval {
+    low: f64,
+    low_open: bool,
+    high: f64,
+    high_open: bool,
+}
+
+impl Interval {
+    fn is_empty(&self) -> bool {
+        self.low > self.high || (self.low == self.high && (self.low_open || self.high_open))
+    }
+}
+
+/// Whether `condition` can never hold: a magnitude below zero, or bounds on one measure that
+/// exclude each other.
+fn never_holds(
+    condition: &Condition,
+    in_call: bool,
+    binding: Option<&Binding>,
+    depth: usize,
+) -> bool {
+    if depth > MAX_RESOLVE {
+        return false;
+    }
+    match condition {
+        Condition::Or(operands, _) => operands
+            .iter()
+            .all(|c| never_holds(c, in_call, binding, depth + 1)),
+        Condition::Not(..) => false,
+        Condition::Ref(name) => match binding.and_then(|b| b.condition_of(name, in_call)) {
+            Some((inner, inner_in_call)) => never_holds(inner, inner_in_call, binding, depth + 1),
+            None => false,
+        },
+        Condition::Compare(_) | Condition::And(..) => {
+            let mut operands = Vec::new();
+            flatten_and(condition, &mut operands);
+            if operands.iter().any(|c| {
+                !matches!(c, Condition::Compare(_)) && never_holds(c, in_call, binding, depth + 1)
+            }) {
+                return true;
+            }
+            let mut bounds: HashMap<String, Interval> = HashMap::new();
+            for operand in operands {
+                let Condition::Compare(comparison) = operand else {
+                    continue;
+                };
+                let resolved = match binding {
+                    Some(binding) => binding.resolve_expr(&comparison.value, in_call),
+                    None => Some(Resolved {
+                        expr: &comparison.value,
+                        in_call,
+                    }),
+                };
+                let Some(Expr::Quantity(quantity)) = resolved.map(|r| r.expr) else {
+                    continue;
+                };
+                let value = quantity
+                    .unit
+                    .map_or(quantity.value, |unit| unit.to_base(quantity.value));
+                let key = format!(
+                    "{}{}",
+                    comparison.measure.keyword(),
+                    match &comparison.measure {
+                        Measure::Force { along: Some(e), .. }
+                        | Measure::Torque { about: Some(e), .. } => match vector_value(e) {
+                            Some(v) => format!(" {v:?}"),
+                            None => continue,
+                        },
+                        _ => String::new(),
+                    }
+                );
+                let floor = if is_magnitude(&comparison.measure) {
+                    0.0
+                } else {
+                    f64::NEG_INFINITY
+                };
+                let interval = bounds.entry(key).or_insert(Interval {
+                    low: floor,
+                    low_open: false,
+                    high: f64::INFINITY,
+                    high_open: false,
+                });
+                let raise = |interval: &mut Interval, low: f64, open: bool| {
+                    if low > interval.low || (low == interval.low && open) {
+                        interval.low = low;
+                        interval.low_open = open;
+                    }
+                };
+                let lower = |interval: &mut Interval, high: f64, open: bool| {
+                    if high < interval.high || (high == interval.high && open) {
+                        interval.high = high;
+                        interval.high_open = open;
+                    }
+                };
+                match comparison.op {
+                    CompareOp::Greater => raise(interval, value, true),
+                    CompareOp::GreaterEqual => raise(interval, value, false),
+                    CompareOp::Less => lower(interval, value, true),
+                    CompareOp::LessEqual => lower(interval, value, false),
+                    CompareOp::Equal => {
+                        raise(interval, value, false);
+                        lower(interval, value, false);
+                    }
+                    CompareOp::NotEqual => {}
+                }
+            }
+            bounds.values().any(Interval::is_empty)
+        }
+    }
+}
+
+fn flatten_and<'c>(condition: &'c Condition, out: &mut Vec<&'c Condition>) {
+    match condition {
+        Condition::And(operands, _) => operands.iter().for_each(|c| flatten_and(c, out)),
+        other => out.push(other),
+    }
+}
+
+/// The checks that need a call bound to its skill, for every statement of the program's tasks.
+pub struct Replay<'a, 's, 'g> {
+    pub sink: Sink<'s>,
+    pub registry: &'a Registry<'a>,
+    pub states: HashMap<&'a str, &'a StateDecl>,
+    /// `None` when no geometry is available: the DOF replay is skipped.
+    pub geometry: Option<&'g mut dyn StateGeometry>,
+    facts: HashMap<String, Option<StateFacts>>,
+}
+
+impl<'a, 's, 'g> Replay<'a, 's, 'g> {
+    pub fn new(
+        sink: Sink<'s>,
+        registry: &'a Registry<'a>,
+        states: HashMap<&'a str, &'a StateDecl>,
+        geometry: Option<&'g mut dyn StateGeometry>,
+    ) -> Replay<'a, 's, 'g> {
+        Replay {
+            sink,
+            registry,
+            states,
+            geometry,
+            facts: HashMap::new(),
+        }
+    }
+
+    /// The facts of a state, analysed once; a failure is reported once, at the state.
+    fn facts(&mut self, name: &str) -> Option<&StateFacts> {
+        if !self.facts.contains_key(name) {
+            let computed = self.compute_facts(name);
+            self.facts.insert(name.to_string(), computed);
+        }
+        self.facts.get(name).and_then(Option::as_ref)
+    }
+
+    fn compute_facts(&mut self, name: &str) -> Option<StateFacts> {
+        let state = *self.states.get(name)?;
+        let pose = state_pose(state)?;
+        let geometry = self.geometry.as_mut()?;
+        match geometry.analyze(&pose) {
+            Ok(facts) => Some(facts),
+            Err(failure) => {
+                self.sink.push(
+                    Problem::error(
+                        codes::GEOMETRY,
+                        format!("the state `{name}` cannot be analysed: {failure}"),
+                    )
+                    .at(state.position.span, "at this pose")
+                    .help("check the pose against the scene: the held object must touch the environment within the scene's tolerance, or be free"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Compares every `expect` with the recomputed indices.
+    pub fn check_expectations(&mut self, states: &[&'a StateDecl]) {
+        if self.geometry.is_none() {
+            return;
+        }
+        for state in states {
+            let Some(expect) = &state.expect else {
+                continue;
+            };
+            let Some(facts) = self.facts(&state.name.text) else {
+                continue;
+            };
+            let indices = facts.indices;
+            let t = indices.translation;
+            let r = indices.rotation;
+            let matches = expect.translation == [t.maintaining, t.detaching, t.constraining]
+                && expect.rotation == [r.maintaining, r.detaching, r.constraining]
+                && expect
+                    .restricted
+                    .is_none_or(|restricted| restricted == indices.restricted)
+                && expect
+                    .singular
+                    .is_none_or(|singular| singular == indices.singular);
+            if !matches {
+                let mut actual = format!(
+                    "t({},{},{}) r({},{},{})",
+                    t.maintaining,
+                    t.detaching,
+                    t.constraining,
+                    r.maintaining,
+                    r.detaching,
+                    r.constraining
+                );
+                if expect.restricted.is_some() {
+                    actual.push_str(&format!(
+                        " restricted({},{})",
+                        indices.restricted[0], indices.restricted[1]
+                    ));
+                }
+                if expect.singular.is_some() {
+                    actual.push_str(&format!(
+                        " singular({},{})",
+                        indices.singular[0], indices.singular[1]
+                    ));
+                }
+                self.sink.push(
+                    Problem::error(
+                        codes::INDICES,
+                        format!(
+                            "the state `{}` has the indices {actual}, not the expected ones",
+                            state.name.text
+                        ),
+                    )
+                    .at(expect.span, format!("the scene geometry gives {actual}"))
+                    .help(format!(
+                        "write `expect {actual}` if the pose is right, or correct the pose"
+                    )),
+                );
+            }
+        }
+    }
+
+    /// Replays one task: guard thresholds, unreachable statements and contracts.
+    pub fn task(&mut self, task: &'a TaskDecl) {
+        let limits = guard_limits(task);
+        let mut current: Option<&'a Name> = Some(&task.from);
+        let mut dead: Option<(Span, &'static str)> = None;
+        let mut reported_dead = false;
+        for item in task.body.items() {
+            match item {
+                TaskItem::Guard(guard) => {
+                    if let GuardAction::Recover { body, .. } = &guard.action {
+                        self.block(body, &limits);
+                    }
+                }
+                TaskItem::OnError(handler) => self.block(&handler.body, &limits),
+                TaskItem::Statement(statement) => {
+                    if let Some((cause, why)) = dead {
+                        if !reported_dead {
+                            self.report_unreachable(statement.span(), cause, why);
+                            reported_dead = true;
+                        }
+                    }
+                    let never = self.statement(statement, current, &limits);
+                    if dead.is_none() {
+                        dead = never;
+                    }
+                    current = match statement {
+                        Statement::Abort(..) => None,
+                        other => other.target(),
+                    };
+                }
+            }
+        }
+    }
+
+    /// A recovery block: its first statement starts from an unknown state.
+    fn block(&mut self, block: &'a Block<Statement>, limits: &[GuardLimit]) {
+        let mut current: Option<&'a Name> = None;
+        let mut dead: Option<(Span, &'static str)> = None;
+        for statement in block.items() {
+            if let Some((cause, why)) = dead.take() {
+                self.report_unreachable(statement.span(), cause, why);
+                break;
+            }
+            dead = self.statement(statement, current, limits);
+            current = statement.target();
+        }
+    }
+
+    /// Checks a statement; returns why it never completes, if it never does.
+    fn statement(
+        &mut self,
+        statement: &'a Statement,
+        source: Option<&'a Name>,
+        limits: &[GuardLimit],
+    ) -> Option<(Span, &'static str)> {
+        match statement {
+            Statement::Abort(_, span) => Some((*span, "`abort` ends the task here")),
+            Statement::Motion(motion) => {
+                let until = motion.until.as_ref()?;
+                self.check_until(until, true, None, limits, motion.span);
+                never_holds(until, true, None, 0)
+                    .then_some((until.span(), "this `until` condition can never hold"))
+            }
+            Statement::Call(call) => {
+                let skill = self.registry.get(&call.name.text)?;
+                let binding = Binding { skill, call };
+                let mut never = None;
+                if let Some((until, in_call)) = binding.until() {
+                    self.check_until(until, in_call, Some(&binding), limits, call.span);
+                    if never_holds(until, in_call, Some(&binding), 0) {
+                        let span = if in_call {
+                            until.span()
+                        } else {
+                            call.name.span
+                        };
+                        never = Some((span, "this `until` condition can never hold"));
+                    }
+                }
+                if let (Some(source), Some(target)) = (source, call.target.as_ref()) {
+                    self.contracts(&binding, source, target);
+                }
+                never
+            }
+        }
+    }
+
+    fn report_unreachable(&mut self, span: Span, cause: Span, why: &str) {
+        self.sink.push(
+            Problem::warning(codes::UNREACHABLE, "this statement is never reached")
+                .at(span, "never runs")
+                .also(cause, why)
+                .help("remove the statements after it, or fix the statement before"),
+        );
+    }
+
+    fn check_until(
+        &mut self,
+        until: &Condition,
+        in_call: bool,
+        binding: Option<&Binding>,
+        limits: &[GuardLimit],
+        statement: Span,
+    ) {
+        let Some((reach, index)) = blocked_by_guard(until, in_call, binding, limits, 0) else {
+            return;
+        };
+        let limit = &limits[index];
+        let what = match reach.dimension {
+            Dimension::Torque => "torque",
+            _ => "force",
+        };
+        let mut problem = Problem::error(
+            codes::THRESHOLD,
+            format!(
+                "the `until` threshold {} is not below the task's guard `{}`",
+                reach.text, limit.text
+            ),
+        );
+        problem = match reach.span {
+            Some(span) => problem.at(span, format!("the motion waits for this {what}")),
+            None => problem.at(
+                binding.map_or(statement, |b| b.call.name.span),
+                format!("its default threshold is {}", reach.text),
+            ),
+        };
+        self.sink.push(
+            problem
+                .also(limit.span, "the guard aborts the task first")
+                .help(format!(
+                    "lower the threshold below {} {}, or raise the guard",
+                    num(limit.limit),
+                    limit.dimension.base_symbol()
+                )),
+        );
+    }
+
+    /// Evaluates the contracts of a call between its source and target states.
+    fn contracts(&mut self, binding: &Binding<'a>, source: &'a Name, target: &'a Name) {
+        if self.geometry.is_none() || binding.skill.decl.contracts.lines.is_empty() {
+            return;
+        }
+        let (Some(source_facts), Some(target_facts)) = (
+            self.facts(&source.text).cloned(),
+            self.facts(&target.text).cloned(),
+        ) else {
+            return;
+        };
+        let source_named = NamedFacts {
+            name: &source.text,
+            facts: &source_facts,
+        };
+        let target_named = NamedFacts {
+            name: &target.text,
+            facts: &target_facts,
+        };
+        for contract in binding.skill.decl.contracts.items() {
+            let verdict = contracts::evaluate(
+                &contract.predicate,
+                contract.kind,
+                source_named,
+                target_named,
+                binding,
+            );
+            if verdict.holds {
+                continue;
+            }
+            let keyword = match contract.kind {
+                ContractKind::Requires => "requires",
+                ContractKind::Ensures => "ensures",
+            };
+            let call = binding.call;
+            let span = verdict
+                .culprit
+                .as_deref()
+                .and_then(|param| binding.arg_span(param))
+                .unwrap_or(call.name.span);
+            let mut help = contract
+                .help
+                .as_ref()
+                .map(|help| help.value.clone())
+                .unwrap_or_else(|| {
+                    format!("change the call so that `{keyword}` holds, or fix the states")
+                });
+            if let Some(suggestion) = &verdict.suggestion {
+                help.push_str(&format!(" ({suggestion})"));
+            }
+            let state_label = match contract.kind {
+                ContractKind::Requires => (
+                    source.span,
+                    format!("source {}", describe_indices(source_named)),
+                ),
+                ContractKind::Ensures => (
+                    target.span,
+                    format!("target {}", describe_indices(target_named)),
+                ),
+            };
+            let mut problem = Problem::error(
+                codes::CONTRACT,
+                format!(
+                    "`{}` from `{}` to `{}` breaks `{keyword} {}`",
+                    call.name.text,
+                    source.text,
+                    target.text,
+                    format_predicate(&contract.predicate)
+                ),
+            )
+            .at(span, verdict.why);
+            problem = problem.also(state_label.0, state_label.1);
+            self.sink.push(problem.help(help));
+        }
+    }
+}
+
+/// The pose of a state: position in millimetres, rotation vector in radians.
+pub fn state_pose(state: &StateDecl) -> Option<Pose> {
+    let position = vector_value(&Expr::Vector(state.position.clone()))?;
+    if state.position.unit.map(|unit| unit.dimension()) != Some(Dimension::Length) {
+        return None;
+    }
+    let rotation = match &state.rotation {
+        Some(rotation) => {
+            if rotation.unit.map(|unit| unit.dimension()) != Some(Dimension::Angle) {
+                return None;
+            }
+            vector_value(&Expr::Vector(rotation.clone()))?
+        }
+        None => Vector::zeros(),
+    };
+    Some(Pose::from_parts(
+        na::Translation3::from(position),
+        na::UnitQuaternion::from_scaled_axis(rotation),
+    ))
+}
