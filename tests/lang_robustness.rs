@@ -1,14 +1,26 @@
 //! The parser never panics and never overflows the stack: random bytes, mutated valid programs
 //! and pathological nesting all end in a program or in diagnostics.
 
+mod common;
+
+use apo::check::{check_source, SceneInfo};
 use apo::lang::{format_program, parse, SourceFile, MAX_NESTING};
 use proptest::prelude::*;
 
 const VALID: &str = include_str!("programs/ok/robustness_seed.skill");
 
-/// Parses, and when that succeeds formats and re-parses: nothing may panic.
+/// Parses, and when that succeeds formats, re-parses and checks: nothing may panic.
 fn exercise(text: &str) {
     let source = SourceFile::new("fuzz.skill", text);
+    let scene = SceneInfo {
+        path: "scene.toml".into(),
+        held: "peg".into(),
+        environment: "hole".into(),
+        objects: vec!["hole".into(), "peg".into()],
+    };
+    let mut world = common::world();
+    let checked = check_source(&source, Some(&scene), Some(&mut world));
+    let _ = checked.render();
     match parse(&source) {
         Ok(program) => {
             let formatted = format_program(&program);

@@ -1,0 +1,161 @@
+//! The DOF replay with hand-written facts: rotation contracts, `expect`, and the checks that
+//! need no geometry, through `check_source`.
+
+mod common;
+
+use apo::check::{check_source, FactTable, SceneInfo, StateFacts};
+use apo::lang::SourceFile;
+use common::{contact, indices, pose};
+
+fn scene() -> SceneInfo {
+    SceneInfo {
+        path: "scene.toml".into(),
+        held: "peg".into(),
+        environment: "block".into(),
+        objects: vec!["block".into(), "peg".into()],
+    }
+}
+
+const HEADER: &str = "scene \"scene.toml\"\nhold peg in block\n\
+    state free = pose [0, 0, 50] mm\n\
+    state tilted = pose [30, 0, 2] mm rot [0, 20, 0] deg\n\
+    state on_top = pose [30, 0, 0] mm\n";
+
+fn check(body: &str, world: &mut FactTable) -> (Vec<String>, String) {
+    let text = format!("{HEADER}{body}");
+    let report = check_source(
+        &SourceFile::new("replay.skill", text),
+        Some(&scene()),
+        Some(world),
+    );
+    // Errors only, each as "code message help".
+    let codes = report
+        .report
+        .errors()
+        .map(|problem| format!("{} {} {}", problem.code, problem.message, problem.help))
+        .collect();
+    (codes, report.render())
+}
+
+#[test]
+fn make_contact_rot_about_the_resting_edge_checks_clean() {
+    let (codes, rendered) = check(
+        "task t from tilted {\n  make_contact_rot axis [0, 1, 0] about [25, 0, 0] mm -> on_top\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n",
+        &mut common::world(),
+    );
+    assert!(codes.is_empty(), "{rendered}");
+}
+
+#[test]
+fn make_contact_rot_the_wrong_way_is_rejected() {
+    let (codes, rendered) = check(
+        "task t from tilted {\n  make_contact_rot axis [0, -1, 0] about [25, 0, 0] mm -> on_top\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n",
+        &mut common::world(),
+    );
+    assert_eq!(codes.len(), 1, "{rendered}");
+    assert!(
+        codes[0].contains("rotation_blocked(axis, about)"),
+        "{rendered}"
+    );
+    assert!(codes[0].contains("reverse the axis"), "{rendered}");
+}
+
+#[test]
+fn make_contact_rot_about_a_centre_off_the_edge_breaks_its_contacts() {
+    let (codes, rendered) = check(
+        "task t from tilted {\n  make_contact_rot axis [0, 1, 0] about [30, 0, 10] mm -> on_top\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n",
+        &mut common::world(),
+    );
+    assert!(
+        codes
+            .iter()
+            .any(|c| c.contains("requires rotation_maintaining(axis, about)")),
+        "{rendered}"
+    );
+}
+
+#[test]
+fn slide_rot_needs_a_growing_rotational_restriction() {
+    // Tilted on an edge → pivoted onto a corner of a step: r restricted grows, singular.
+    let mut world = common::world().with(
+        pose(30.0, 0.0, 2.0, 0.0, 10.0, 0.0),
+        StateFacts {
+            indices: indices([2, 1, 0], [2, 1, 0], [1, 2], [0, 1]),
+            contacts: vec![
+                contact("v1", "top", [25.0, -5.0, 0.0], [0.0, 0.0, 1.0], None),
+                contact("v2", "top", [25.0, 5.0, 0.0], [0.0, 0.0, 1.0], None),
+                contact("v3", "step", [35.0, 0.0, 1.0], [0.0, 0.0, 1.0], Some(0)),
+                contact(
+                    "v3",
+                    "step-side",
+                    [35.0, 0.0, 1.0],
+                    [1.0, 0.0, 0.0],
+                    Some(0),
+                ),
+            ],
+        },
+    );
+    let body = "state pivoted = pose [30, 0, 2] mm rot [0, 10, 0] deg\n\
+        task t from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm away [0, 0, 1] -> pivoted\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n\
+        task u from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm away [0, 0, 1] -> on_top\n}\n";
+    let (codes, rendered) = check(body, &mut world);
+    // Task t is fine; task u goes to a state without singular rotation.
+    assert_eq!(codes.len(), 1, "{rendered}");
+    assert!(
+        codes[0].contains("transition(rotation: maintaining -> singular)"),
+        "{rendered}"
+    );
+    assert!(codes[0].contains("`tilted` to `on_top`"), "{rendered}");
+}
+
+#[test]
+fn without_geometry_only_the_language_is_checked() {
+    let text = format!(
+        "{HEADER}task t from free {{\n  make_contact dir [0, 0, 1] -> on_top\n  depart dir [0, 0, 1] -> tilted\n}}\n"
+    );
+    let report = check_source(&SourceFile::new("plain.skill", text), Some(&scene()), None);
+    assert!(report.report.is_empty(), "{}", report.render());
+}
+
+#[test]
+fn a_pose_the_geometry_cannot_analyse_is_reported_once() {
+    let text = "scene \"scene.toml\"\nhold peg in block\nstate odd = pose [1, 2, 3] mm\n\
+        task t from odd {\n  make_contact dir [0, 0, -1] -> odd\n  depart dir [0, 0, 1] -> odd\n}\n";
+    let mut world = common::world();
+    let report = check_source(
+        &SourceFile::new("odd.skill", text),
+        Some(&scene()),
+        Some(&mut world),
+    );
+    let geometry: Vec<_> = report
+        .report
+        .problems
+        .iter()
+        .filter(|p| p.code == "apo::check::geometry")
+        .collect();
+    assert_eq!(geometry.len(), 1, "{}", report.render());
+}
+
+#[test]
+fn user_skills_are_checked_by_their_own_contracts() {
+    let body = "skill touch_down(speed: velocity = 5 mm/s)\n  ensures blocked([0, 0, -1]) help \"the peg must land\"\n{\n  make_contact dir [0, 0, -1] speed speed\n}\n\
+        task t from free {\n  touch_down -> on_top\n  depart dir [0, 0, 1] by 50 mm -> free\n  touch_down speed 2 mm/s -> free\n}\n";
+    let (codes, rendered) = check(body, &mut common::world());
+    assert_eq!(codes.len(), 1, "{rendered}");
+    assert!(
+        codes[0].contains("`touch_down` from `free` to `free`"),
+        "{rendered}"
+    );
+    assert!(codes[0].contains("the peg must land"), "{rendered}");
+}
+
+#[test]
+fn thresholds_in_other_units_compare_exactly_with_the_guard() {
+    // 0.03 kN is not a unit; 30000 mN neither: forces are in N. Torques in N*m and Nm agree.
+    let body = "task t from free {\n  guard torque > 2 Nm => abort \"twist\"\n  make_contact dir [0, 0, -1] until torque > 2 N*m -> on_top\n}\n";
+    let (codes, rendered) = check(body, &mut common::world());
+    assert!(
+        codes.iter().any(|c| c.starts_with("apo::check::threshold")),
+        "{rendered}"
+    );
+}
