@@ -198,6 +198,13 @@ impl Verdict {
     }
 }
 
+/// `format!` only when explaining: the first, boolean pass of a contract builds no text.
+macro_rules! why {
+    ($explain:expr, $($arg:tt)*) => {
+        if $explain { format!($($arg)*) } else { String::new() }
+    };
+}
+
 /// Formats a number for messages: at most 3 decimals, no trailing zeros.
 pub fn num(value: f64) -> String {
     let rounded = (value * 1000.0).round() / 1000.0;
@@ -224,6 +231,7 @@ pub fn evaluate(
     source: NamedFacts,
     target: NamedFacts,
     values: &dyn Values,
+    explain: bool,
 ) -> Verdict {
     let state = match kind {
         ContractKind::Requires => source,
@@ -238,7 +246,7 @@ pub fn evaluate(
                     Some(Expr::Ref(word)) => word.text.as_str(),
                     _ => "any",
                 };
-                singular(state, component)
+                singular(state, component, explain)
             } else {
                 let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
                     return Verdict::new(true, "the direction is not known");
@@ -249,12 +257,12 @@ pub fn evaluate(
                 }
                 let dir = dir.normalize();
                 if DIRECTION_PREDICATES.contains(&name) {
-                    translation_predicate(name, dir, state, source, kind)
+                    translation_predicate(name, dir, state, source, kind, explain)
                 } else {
                     let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
                         return Verdict::new(true, "the rotation centre is not known");
                     };
-                    rotation_predicate(name, dir, centre, state, source, kind)
+                    rotation_predicate(name, dir, centre, state, source, kind, explain)
                 }
             };
             verdict.culprit = verdict.culprit.or(culprit);
@@ -272,10 +280,12 @@ pub fn evaluate(
                 &to.text,
                 &source.facts.indices,
                 &target.facts.indices,
+                explain,
             );
             Verdict::new(
                 holds,
-                format!(
+                why!(
+                    explain,
                     "{} → {}: {why}",
                     describe_indices(source),
                     describe_indices(target)
@@ -287,14 +297,14 @@ pub fn evaluate(
             Verdict::new(
                 given,
                 if given {
-                    format!("`{}` is given", name.text)
+                    why!(explain, "`{}` is given", name.text)
                 } else {
-                    format!("`{}` is not given", name.text)
+                    why!(explain, "`{}` is not given", name.text)
                 },
             )
         }
         Predicate::Not(inner, _) => {
-            let inner = evaluate(inner, kind, source, target, values);
+            let inner = evaluate(inner, kind, source, target, values, explain);
             Verdict {
                 holds: !inner.holds,
                 ..inner
@@ -303,7 +313,7 @@ pub fn evaluate(
         Predicate::And(operands, _) => {
             let mut last = Verdict::new(true, "");
             for operand in operands {
-                last = evaluate(operand, kind, source, target, values);
+                last = evaluate(operand, kind, source, target, values, explain);
                 if !last.holds {
                     return last;
                 }
@@ -313,7 +323,7 @@ pub fn evaluate(
         Predicate::Or(operands, _) => {
             let verdicts: Vec<Verdict> = operands
                 .iter()
-                .map(|operand| evaluate(operand, kind, source, target, values))
+                .map(|operand| evaluate(operand, kind, source, target, values, explain))
                 .collect();
             if let Some(holding) = verdicts.iter().find(|verdict| verdict.holds) {
                 return holding.clone();
@@ -354,7 +364,7 @@ fn describe_contact(contact: &ContactFact) -> String {
     )
 }
 
-fn singular(state: NamedFacts, component: &str) -> Verdict {
+fn singular(state: NamedFacts, component: &str, explain: bool) -> Verdict {
     let [t, r] = state.facts.indices.singular;
     let count = match component {
         "translation" => t,
@@ -363,7 +373,11 @@ fn singular(state: NamedFacts, component: &str) -> Verdict {
     };
     Verdict::new(
         count > 0,
-        format!("`{}` has {count} singular {component} DOF", state.name),
+        why!(
+            explain,
+            "`{}` has {count} singular {component} DOF",
+            state.name
+        ),
     )
 }
 
@@ -420,6 +434,8 @@ struct Situation<'a> {
     state: NamedFacts<'a>,
     source: NamedFacts<'a>,
     kind: ContractKind,
+    /// Whether to spell out why (only when reporting a failure).
+    explain: bool,
 }
 
 fn motion_verdict(
@@ -434,6 +450,7 @@ fn motion_verdict(
         state,
         source,
         kind,
+        explain,
     } = situation;
     let regular = rates
         .iter()
@@ -445,7 +462,7 @@ fn motion_verdict(
             match breaking.first() {
                 None => Verdict::new(
                     true,
-                    format!("{what} keeps every contact of `{}`", state.name),
+                    why!(explain, "{what} keeps every contact of `{}`", state.name),
                 ),
                 Some((contact, rate, _)) => {
                     let effect = if *rate < 0.0 {
@@ -455,7 +472,8 @@ fn motion_verdict(
                     };
                     let mut verdict = Verdict::new(
                         false,
-                        format!(
+                        why!(
+                            explain,
                             "{what} {effect} {} of `{}` (rate {})",
                             describe_contact(contact),
                             state.name,
@@ -463,7 +481,11 @@ fn motion_verdict(
                         ),
                     );
                     verdict.suggestion = tangent.map(|tangent| {
-                        format!("the part tangent to every contact is {}", vec3(&tangent))
+                        why!(
+                            explain,
+                            "the part tangent to every contact is {}",
+                            vec3(&tangent)
+                        )
                     });
                     verdict
                 }
@@ -472,7 +494,8 @@ fn motion_verdict(
         "detaching" => match blocker {
             Some((contact, rate)) => Verdict::new(
                 false,
-                format!(
+                why!(
+                    explain,
                     "{what} presses into {} of `{}` (rate {})",
                     describe_contact(contact),
                     state.name,
@@ -484,15 +507,16 @@ fn motion_verdict(
                 if lifts {
                     Verdict::new(
                         true,
-                        format!("{what} lifts off a contact of `{}`", state.name),
+                        why!(explain, "{what} lifts off a contact of `{}`", state.name),
                     )
                 } else {
                     let mut verdict = Verdict::new(
                         false,
-                        format!("{what} lifts off no contact of `{}`", state.name),
+                        why!(explain, "{what} lifts off no contact of `{}`", state.name),
                     );
                     verdict.suggestion = state.facts.contacts.first().map(|contact| {
-                        format!(
+                        why!(
+                            explain,
                             "moving along {}, the normal of the contact at {}, lifts it off",
                             vec3(&contact.normal),
                             vec3(&contact.point.coords)
@@ -505,7 +529,8 @@ fn motion_verdict(
         _ => match blocker {
             Some((contact, rate)) => Verdict::new(
                 true,
-                format!(
+                why!(
+                    explain,
                     "{} of `{}` opposes {what} (rate {})",
                     describe_contact(contact),
                     state.name,
@@ -526,9 +551,11 @@ fn motion_verdict(
                 let mut verdict = if kind == ContractKind::Ensures && new.is_empty() {
                     Verdict::new(
                         false,
-                        format!(
+                        why!(
+                            explain,
                             "`{}` has no contact that `{}` lacks, so nothing stops {what}",
-                            state.name, source.name
+                            state.name,
+                            source.name
                         ),
                     )
                 } else if let Some(contact) = new.first() {
@@ -538,7 +565,8 @@ fn motion_verdict(
                         .map_or(0.0, |(_, rate, _)| *rate);
                     Verdict::new(
                         false,
-                        format!(
+                        why!(
+                            explain,
                             "the new {} in `{}` does not oppose {what}: the motion {} it (rate {})",
                             describe_contact(contact).trim_start_matches("the "),
                             state.name,
@@ -549,7 +577,7 @@ fn motion_verdict(
                 } else {
                     Verdict::new(
                         false,
-                        format!("no contact of `{}` opposes {what}", state.name),
+                        why!(explain, "no contact of `{}` opposes {what}", state.name),
                     )
                 };
                 verdict.suggestion = new.first().and_then(|contact| into_new(contact));
@@ -565,6 +593,7 @@ fn translation_predicate(
     state: NamedFacts,
     source: NamedFacts,
     kind: ContractKind,
+    explain: bool,
 ) -> Verdict {
     let rates = rates(state.facts, |contact| {
         (contact.normal.dot(&dir), DIRECTION_TOLERANCE)
@@ -587,16 +616,18 @@ fn translation_predicate(
     let tangent = (tangent.norm() > 1e-6).then(|| tangent.normalize());
     motion_verdict(
         name,
-        &format!("moving along {}", vec3(&dir)),
+        &why!(explain, "moving along {}", vec3(&dir)),
         &rates,
         Situation {
             state,
             source,
             kind,
+            explain,
         },
         tangent,
         |contact| {
-            Some(format!(
+            Some(why!(
+                explain,
                 "a direction into it is {}",
                 vec3(&(-contact.normal.into_inner()))
             ))
@@ -611,6 +642,7 @@ fn rotation_predicate(
     state: NamedFacts,
     source: NamedFacts,
     kind: ContractKind,
+    explain: bool,
 ) -> Verdict {
     let rates = rates(state.facts, |contact| {
         let lever = contact.point.coords - centre;
@@ -623,7 +655,8 @@ fn rotation_predicate(
     let plain = name.trim_start_matches("rotation_");
     motion_verdict(
         plain,
-        &format!(
+        &why!(
+            explain,
             "rotating about {} through {} mm",
             vec3(&axis),
             vec3(&centre)
@@ -633,6 +666,7 @@ fn rotation_predicate(
             state,
             source,
             kind,
+            explain,
         },
         None,
         |_| Some("reverse the axis to rotate the other way".to_string()),
@@ -667,6 +701,7 @@ pub fn transition_holds(
     to: &str,
     source: &DofIndices,
     target: &DofIndices,
+    explain: bool,
 ) -> (bool, String) {
     let components: &[(usize, &str)] = match component {
         "translation" => &[(0, "translation")],
@@ -681,14 +716,19 @@ pub fn transition_holds(
         let (holds, why) = match (from, to) {
             ("maintaining", "singular") => (
                 restricted.1 > restricted.0 && singular.1 > 0,
-                format!(
+                why!(
+                    explain,
                     "{label}: restricted {} → {}, singular {} → {}",
-                    restricted.0, restricted.1, singular.0, singular.1
+                    restricted.0,
+                    restricted.1,
+                    singular.0,
+                    singular.1
                 ),
             ),
             ("singular", to) => (
                 singular.0 > 0 && count(t, to) > count(s, to),
-                format!(
+                why!(
+                    explain,
                     "{label}: singular {} in the source, {to} {} → {}",
                     singular.0,
                     count(s, to),
@@ -697,7 +737,8 @@ pub fn transition_holds(
             ),
             (from, "singular") => (
                 count(t, from) < count(s, from) && singular.1 > 0,
-                format!(
+                why!(
+                    explain,
                     "{label}: {from} {} → {}, singular {} → {}",
                     count(s, from),
                     count(t, from),
@@ -707,7 +748,8 @@ pub fn transition_holds(
             ),
             (from, to) => (
                 count(t, from) < count(s, from) && count(t, to) > count(s, to),
-                format!(
+                why!(
+                    explain,
                     "{label}: {from} {} → {}, {to} {} → {}",
                     count(s, from),
                     count(t, from),
@@ -746,14 +788,34 @@ mod tests {
     fn transitions_follow_the_design_table() {
         let free = indices([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
         let vertex = indices([2, 1, 0], [3, 0, 0], [1, 0], [0, 0]);
-        assert!(transition_holds("translation", "maintaining", "detaching", &free, &vertex).0);
-        assert!(!transition_holds("rotation", "maintaining", "detaching", &free, &vertex).0);
-        assert!(transition_holds("any", "detaching", "maintaining", &vertex, &free).0);
+        assert!(
+            transition_holds(
+                "translation",
+                "maintaining",
+                "detaching",
+                &free,
+                &vertex,
+                true
+            )
+            .0
+        );
+        assert!(!transition_holds("rotation", "maintaining", "detaching", &free, &vertex, true).0);
+        assert!(transition_holds("any", "detaching", "maintaining", &vertex, &free, true).0);
         // A vertex reaching an edge: singular, restricted translation grows.
         let on_edge = indices([2, 1, 0], [3, 0, 0], [2, 0], [1, 0]);
-        assert!(transition_holds("translation", "maintaining", "singular", &vertex, &on_edge).0);
+        assert!(
+            transition_holds(
+                "translation",
+                "maintaining",
+                "singular",
+                &vertex,
+                &on_edge,
+                true
+            )
+            .0
+        );
         let seated = indices([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
-        assert!(transition_holds("any", "singular", "constraining", &on_edge, &seated).0);
-        assert!(!transition_holds("any", "singular", "constraining", &vertex, &seated).0);
+        assert!(transition_holds("any", "singular", "constraining", &on_edge, &seated, true).0);
+        assert!(!transition_holds("any", "singular", "constraining", &vertex, &seated, true).0);
     }
 }

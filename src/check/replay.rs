@@ -3,6 +3,7 @@
 //! and the DOF replay of DESIGN §6 (contracts evaluated on the source and target states).
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use crate::geom::{na, Pose, Vector};
 use crate::lang::ast::*;
@@ -392,7 +393,7 @@ pub struct Replay<'a, 's, 'g> {
     pub states: HashMap<&'a str, &'a StateDecl>,
     /// `None` when no geometry is available: the DOF replay is skipped.
     pub geometry: Option<&'g mut dyn StateGeometry>,
-    facts: HashMap<String, Option<StateFacts>>,
+    facts: HashMap<String, Option<Rc<StateFacts>>>,
 }
 
 impl<'a, 's, 'g> Replay<'a, 's, 'g> {
@@ -412,20 +413,20 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
     }
 
     /// The facts of a state, analysed once; a failure is reported once, at the state.
-    fn facts(&mut self, name: &str) -> Option<&StateFacts> {
+    fn facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
         if !self.facts.contains_key(name) {
             let computed = self.compute_facts(name);
             self.facts.insert(name.to_string(), computed);
         }
-        self.facts.get(name).and_then(Option::as_ref)
+        self.facts.get(name).cloned().flatten()
     }
 
-    fn compute_facts(&mut self, name: &str) -> Option<StateFacts> {
+    fn compute_facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
         let state = *self.states.get(name)?;
         let pose = state_pose(state)?;
         let geometry = self.geometry.as_mut()?;
         match geometry.analyze(&pose) {
-            Ok(facts) => Some(facts),
+            Ok(facts) => Some(Rc::new(facts)),
             Err(failure) => {
                 self.sink.push(
                     Problem::error(
@@ -643,10 +644,9 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         if self.geometry.is_none() || binding.skill.decl.contracts.lines.is_empty() {
             return;
         }
-        let (Some(source_facts), Some(target_facts)) = (
-            self.facts(&source.text).cloned(),
-            self.facts(&target.text).cloned(),
-        ) else {
+        let (Some(source_facts), Some(target_facts)) =
+            (self.facts(&source.text), self.facts(&target.text))
+        else {
             return;
         };
         let source_named = NamedFacts {
@@ -658,16 +658,26 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             facts: &target_facts,
         };
         for contract in binding.skill.decl.contracts.items() {
+            let holds = contracts::evaluate(
+                &contract.predicate,
+                contract.kind,
+                source_named,
+                target_named,
+                binding,
+                false,
+            )
+            .holds;
+            if holds {
+                continue;
+            }
             let verdict = contracts::evaluate(
                 &contract.predicate,
                 contract.kind,
                 source_named,
                 target_named,
                 binding,
+                true,
             );
-            if verdict.holds {
-                continue;
-            }
             let keyword = match contract.kind {
                 ContractKind::Requires => "requires",
                 ContractKind::Ensures => "ensures",

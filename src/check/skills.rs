@@ -190,7 +190,7 @@ pub fn check_skill_decl(sink: &mut Sink, skill: &SkillInfo, registry: &Registry)
                         )),
                 );
             } else {
-                let role = format!("the default of `{}`", param.name.text);
+                let role = format_args!("the default of `{}`", param.name.text);
                 if check_value(sink, skill.scope(), default, ty, &role) {
                     check_positive(sink, default, ty, &role);
                 }
@@ -323,7 +323,7 @@ pub fn check_call<'a>(
                 )),
             ),
             Some(ty) => {
-                let role = format!("the argument `{}` of `{}`", arg.name.text, skill.name);
+                let role = format_args!("the argument `{}` of `{}`", arg.name.text, skill.name);
                 if check_value(sink, scope, &arg.value, ty, &role) {
                     check_positive(sink, &arg.value, ty, &role);
                 }
@@ -434,9 +434,9 @@ pub fn check_motion(sink: &mut Sink, scope: Scope, context: &StatementContext, m
     let mut moving: Vec<(Span, crate::geom::Vector)> = Vec::new();
     let mut pressing: Vec<(Span, crate::geom::Vector)> = Vec::new();
     for component in &motion.components {
-        let mut value = |expr: &Expr, ty: Type, role: &str| {
-            if check_value(sink, scope, expr, ty, role) {
-                check_positive(sink, expr, ty, role);
+        let mut value = |expr: &Expr, ty: Type, role: &'static str| {
+            if check_value(sink, scope, expr, ty, &role) {
+                check_positive(sink, expr, ty, &role);
             }
         };
         match component {
@@ -529,7 +529,7 @@ pub fn check_motion(sink: &mut Sink, scope: Scope, context: &StatementContext, m
             scope,
             &Expr::Ref(flag.clone()),
             Type::Flag,
-            "the condition of `precise if`",
+            &"the condition of `precise if`",
         );
     }
     check_target(sink, context, &motion.target);

@@ -1,6 +1,8 @@
 //! Types and units: what each parameter, argument, motion component and condition expects,
 //! and the diagnostics for a mismatch (with a help line showing a correct value).
 
+use std::fmt::Display;
+
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, SourceFile};
 use crate::lang::units::Dimension;
@@ -213,7 +215,13 @@ fn unit_help(expected: Type) -> String {
 
 /// Checks that `expr` is a value of type `expected`; `role` names it in messages ("the
 /// argument `speed` of `make_contact`"). Returns whether it is.
-pub fn check_value(sink: &mut Sink, scope: Scope, expr: &Expr, expected: Type, role: &str) -> bool {
+pub fn check_value(
+    sink: &mut Sink,
+    scope: Scope,
+    expr: &Expr,
+    expected: Type,
+    role: &dyn Display,
+) -> bool {
     if let Expr::Ref(name) = expr {
         return check_ref(sink, scope, name, expected, role);
     }
@@ -265,7 +273,13 @@ pub fn check_value(sink: &mut Sink, scope: Scope, expr: &Expr, expected: Type, r
     false
 }
 
-fn check_ref(sink: &mut Sink, scope: Scope, name: &Name, expected: Type, role: &str) -> bool {
+fn check_ref(
+    sink: &mut Sink,
+    scope: Scope,
+    name: &Name,
+    expected: Type,
+    role: &dyn Display,
+) -> bool {
     match (scope, scope.lookup(&name.text)) {
         (Scope::Task, _) => {
             sink.push(
@@ -320,7 +334,7 @@ fn check_ref(sink: &mut Sink, scope: Scope, name: &Name, expected: Type, role: &
 }
 
 /// A literal direction must not be zero.
-fn check_direction(sink: &mut Sink, expr: &Expr, role: &str) -> bool {
+fn check_direction(sink: &mut Sink, expr: &Expr, role: &dyn Display) -> bool {
     if let Expr::Vector(vector) = expr {
         let [x, y, z] = vector.components;
         if (x * x + y * y + z * z).sqrt() <= ZERO_DIRECTION {
@@ -369,7 +383,7 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
                         scope,
                         dir,
                         Type::Direction,
-                        "the direction of `force along`",
+                        &"the direction of `force along`",
                     );
                 }
                 Measure::Torque {
@@ -380,13 +394,13 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
                         scope,
                         axis,
                         Type::Direction,
-                        "the axis of `torque about`",
+                        &"the axis of `torque about`",
                     );
                 }
                 _ => {}
             }
             let expected = measure_type(&comparison.measure);
-            let role = format!("the threshold of `{keyword}`");
+            let role = format_args!("the threshold of `{keyword}`");
             if let Expr::Quantity(quantity) = &comparison.value {
                 if !check_value(sink, scope, &comparison.value, expected, &role) {
                     return;
@@ -421,7 +435,7 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
                 scope,
                 &Expr::Ref(name.clone()),
                 Type::Condition,
-                "the condition",
+                &"the condition",
             );
         }
         Condition::Not(inner, _) => check_condition(sink, scope, inner),
@@ -434,7 +448,7 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
 }
 
 /// Checks a literal positive quantity (speeds, forces, lengths a skill takes).
-pub fn check_positive(sink: &mut Sink, expr: &Expr, ty: Type, role: &str) {
+pub fn check_positive(sink: &mut Sink, expr: &Expr, ty: Type, role: &dyn Display) {
     if let (Expr::Quantity(quantity), Type::Scalar(dimension)) = (expr, ty) {
         if quantity.value <= 0.0 {
             sink.push(
