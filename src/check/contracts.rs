@@ -21,8 +21,8 @@ use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem};
 
 use super::facts::{ContactFact, DofIndices, StateFacts, Triple};
-use super::suggest::did_you_mean;
 use super::types::{check_value, ParamInfo, Scope, Sink, Type};
+use crate::lang::suggest::did_you_mean;
 
 /// Cosine tolerance of "tangent" (≈ 0.6°): directions written with two decimals still count.
 pub const DIRECTION_TOLERANCE: f64 = 0.01;

@@ -7,7 +7,7 @@ pub mod facts;
 mod replay;
 pub mod scene;
 mod skills;
-mod suggest;
+
 pub mod types;
 
 use std::collections::{HashMap, HashSet};

@@ -10,10 +10,10 @@ use crate::lang::parse;
 use crate::lang::units::Dimension;
 
 use super::contracts;
-use super::suggest::did_you_mean;
 use super::types::{
     check_condition, check_positive, check_value, ParamInfo, Scope, Sink, Type, TYPE_NAMES,
 };
+use crate::lang::suggest::did_you_mean;
 
 /// The stdlib sources, embedded so that the binary works anywhere.
 pub const STDLIB_SOURCES: &[(&str, &str)] = &[

@@ -7,7 +7,7 @@ use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, SourceFile};
 use crate::lang::units::Dimension;
 
-use super::suggest::did_you_mean;
+use crate::lang::suggest::did_you_mean;
 
 /// The type of a skill parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,6 +6,7 @@ pub mod ast;
 pub mod diagnostic;
 pub mod format;
 mod parser;
+pub mod suggest;
 pub mod units;
 
 pub use diagnostic::{Problem, Report, SourceFile};

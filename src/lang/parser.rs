@@ -6,6 +6,7 @@ use pest::Parser as _;
 
 use super::ast::*;
 use super::diagnostic::{codes, Problem, SourceFile};
+use super::suggest::did_you_mean;
 use super::units::Unit;
 
 #[derive(pest_derive::Parser)]
@@ -110,6 +111,8 @@ fn describe(rule: &Rule) -> Option<&'static str> {
         Rule::vector => "a vector `[x, y, z]`",
         Rule::arrow => "`-> state`",
         Rule::comma => "`,`",
+        Rule::guard_arrow => "`=> abort \"…\"` or `=> recover {`",
+        Rule::block_close => "`}`",
         Rule::vector_end => "`]`",
         Rule::comment | Rule::comment_line => "a comment",
         Rule::blank => "a new line",
@@ -164,8 +167,12 @@ fn describe(rule: &Rule) -> Option<&'static str> {
 }
 
 /// The help line of a syntax error, from the keyword that starts its line.
-fn syntax_help(line: &str) -> String {
+fn syntax_help(line: &str, at_end: bool) -> String {
+    if at_end {
+        return "a block opened with `{` is not closed: add `}` on a line of its own".into();
+    }
     let first = line.split_whitespace().next().unwrap_or("");
+    let top_level = !line.starts_with([' ', '\t']);
     match first {
         "scene" => "a scene is written `scene \"file.toml\"`".into(),
         "hold" => "the held object is written `hold HELD in ENVIRONMENT`".into(),
@@ -181,13 +188,22 @@ fn syntax_help(line: &str) -> String {
         "guard" => "a guard is written `guard CONDITION => abort \"message\"` or \
                     `guard CONDITION => recover {`"
             .into(),
-        "requires" | "ensures" => "a contract is written `requires PREDICATE` or \
-                                   `ensures PREDICATE`, optionally followed by `help \"…\"`"
+        "requires" | "ensures" => "contracts stand between a skill's header line and its `{`, \
+                                   one per line: `requires PREDICATE [help \"…\"]`"
             .into(),
         "motion" => "a motion is written `motion translate DIR at SPEED, press DIR with FORCE \
                      until CONDITION`"
             .into(),
         "on" => "an error handler is written `on error {` with `}` on its own line".into(),
+        _ if top_level => {
+            let keywords = ["scene", "hold", "state", "skill", "task"];
+            match did_you_mean(first, keywords) {
+                Some(close) => format!("did you mean `{close}`?"),
+                None => "a program's lines are `scene`, `hold`, `state`, `skill` and `task` \
+                         declarations and comments"
+                    .into(),
+            }
+        }
         _ => "a statement is written `SKILL name value … [flag] [until CONDITION] [-> STATE]`, \
               e.g. `make_contact dir [0, 0, -1] speed 10 mm/s -> s1`; see docs/language.md"
             .into(),
@@ -248,7 +264,7 @@ fn syntax_problem(text: &str, error: &pest::error::Error<Rule>) -> Problem {
         .unwrap_or(text.len());
     Problem::error(codes::SYNTAX, message)
         .at(Span::new(offset, offset + token_len), "here")
-        .help(syntax_help(&text[line_start..line_end]))
+        .help(syntax_help(&text[line_start..line_end], rest.is_empty()))
 }
 
 fn join_or(items: &[&str]) -> String {
