@@ -930,14 +930,26 @@ impl Builder {
         match pair.as_rule() {
             Rule::condition | Rule::cond_and => {
                 let is_or = pair.as_rule() == Rule::condition;
-                let mut operands: Vec<Condition> =
-                    children(pair).map(|p| self.condition(p)).collect();
-                if operands.len() == 1 {
-                    operands.remove(0)
-                } else if is_or {
-                    Condition::Or(operands, span)
+                // Most conditions have one operand per level: no vector for those.
+                let mut operands = children(pair);
+                let first = match operands.next() {
+                    Some(first) => self.condition(first),
+                    None => {
+                        return Condition::Ref(Name {
+                            text: String::new(),
+                            span,
+                        })
+                    }
+                };
+                let Some(second) = operands.next() else {
+                    return first;
+                };
+                let mut all = vec![first, self.condition(second)];
+                all.extend(operands.map(|p| self.condition(p)));
+                if is_or {
+                    Condition::Or(all, span)
                 } else {
-                    Condition::And(operands, span)
+                    Condition::And(all, span)
                 }
             }
             Rule::cond_not => {
