@@ -13,8 +13,10 @@
 //! only the `apo` binary renders them.
 
 pub mod analysis;
+pub mod check;
 pub mod cli;
 pub mod contact;
 pub mod dof;
 pub mod geom;
+pub mod lang;
 pub mod observe;

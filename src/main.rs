@@ -1,5 +1,7 @@
-//! The `apo` command: parses the command line, runs the command, renders diagnostics.
+//! The `apo` command: parses the command line, runs the command, prints its output and renders
+//! diagnostics.
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -8,8 +10,9 @@ fn main() -> ExitCode {
     let cli = apo::cli::Cli::parse();
     match apo::cli::run(cli) {
         Ok(output) => {
-            print!("{output}");
-            ExitCode::SUCCESS
+            let _ = std::io::stdout().write_all(output.stdout.as_bytes());
+            let _ = std::io::stderr().write_all(output.stderr.as_bytes());
+            ExitCode::from(output.status)
         }
         Err(report) => {
             eprintln!("{report:?}");

@@ -232,5 +232,5 @@ fn the_readable_report_is_stable() {
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/t-slot/scene.toml");
     let cli = apo::cli::Cli::try_parse_from(["apo", "analyze", scene, "--frame", "20"])
         .expect("arguments parse");
-    insta::assert_snapshot!(apo::cli::run(cli).expect("analysis succeeds"));
+    insta::assert_snapshot!(apo::cli::run(cli).expect("analysis succeeds").stdout);
 }

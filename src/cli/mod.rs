@@ -2,6 +2,7 @@
 //! text so that tests can read it; only `main` prints.
 
 mod analyze;
+mod skill;
 
 use std::path::PathBuf;
 
@@ -34,15 +35,63 @@ pub enum Command {
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
+    /// Print a program in canonical form (`--check` only verifies it is).
+    Fmt {
+        /// The program file (`*.skill`).
+        program: PathBuf,
+        /// Only verify that the file is in canonical form; exit 1 if it is not.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Check a program: names, types, units, and the DOF replay against its scene.
+    Check {
+        /// The program file (`*.skill`).
+        program: PathBuf,
+        /// Contact distance tolerance for the replay, in scene units (default: the scene's,
+        /// else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
 }
 
-pub fn run(cli: Cli) -> miette::Result<String> {
-    match cli.command {
+/// What a command prints and its exit status.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Output {
+    pub stdout: String,
+    /// Already rendered diagnostics (warnings, or the errors of a failed check).
+    pub stderr: String,
+    pub status: u8,
+}
+
+impl Output {
+    fn success(stdout: String) -> Output {
+        Output {
+            stdout,
+            stderr: String::new(),
+            status: 0,
+        }
+    }
+
+    fn failure(stderr: String) -> Output {
+        Output {
+            stdout: String::new(),
+            stderr,
+            status: 1,
+        }
+    }
+}
+
+/// Runs a command. A diagnosed error that the command did not render itself is returned for
+/// the caller to render (exit status 1).
+pub fn run(cli: Cli) -> miette::Result<Output> {
+    Ok(match cli.command {
         Command::Analyze {
             demo,
             frame,
             json,
             tolerance,
-        } => analyze::run(&demo, frame, json, tolerance),
-    }
+        } => Output::success(analyze::run(&demo, frame, json, tolerance)?),
+        Command::Fmt { program, check } => skill::fmt(&program, check),
+        Command::Check { program, tolerance } => skill::check(&program, tolerance),
+    })
 }
