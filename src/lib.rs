@@ -20,3 +20,4 @@ pub mod dof;
 pub mod geom;
 pub mod lang;
 pub mod observe;
+pub mod synth;

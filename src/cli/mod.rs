@@ -2,6 +2,7 @@
 //! text so that tests can read it; only `main` prints.
 
 mod analyze;
+mod example;
 mod skill;
 
 use std::path::PathBuf;
@@ -34,6 +35,19 @@ pub enum Command {
         /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
+    },
+    /// Write a shipped example task (models, noisy trajectory, scene file) into a directory.
+    Example {
+        /// One of: t-slot, box-corner.
+        name: String,
+        /// The directory to write into (created if missing).
+        dir: PathBuf,
+        /// Tracking noise as `POSITION_MM,ANGLE_DEG` standard deviations.
+        #[arg(long, default_value = "0.15,0.15")]
+        noise: String,
+        /// Seed of the noise.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
     },
     /// Print a program in canonical form (`--check` only verifies it is).
     Fmt {
@@ -91,6 +105,12 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
             json,
             tolerance,
         } => Output::success(analyze::run(&demo, frame, json, tolerance)?),
+        Command::Example {
+            name,
+            dir,
+            noise,
+            seed,
+        } => Output::success(example::run(&name, &dir, &noise, seed)?),
         Command::Fmt { program, check } => skill::fmt(&program, check),
         Command::Check { program, tolerance } => skill::check(&program, tolerance),
     })

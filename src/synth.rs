@@ -1,0 +1,286 @@
+//! Synthetic demonstrations: the shipped example tasks, built in code (models from
+//! `geom::shapes`, motions from keyframes that make their contacts exactly), observed through
+//! seeded Gaussian tracking noise, and written out as scene files.
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::geom::{na, shapes, Pose, TriangleMesh};
+
+/// A demonstration whose true motion is known.
+#[derive(Debug, Clone)]
+pub struct Synthetic {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub held_name: &'static str,
+    pub environment_name: &'static str,
+    pub held: TriangleMesh,
+    pub environment: TriangleMesh,
+    /// The held object's true pose in the environment frame, per frame (millimetres).
+    pub truth: Vec<Pose>,
+    /// Seconds between frames.
+    pub period: f64,
+    /// The contact tolerance the scene file declares (millimetres).
+    pub tolerance: f64,
+}
+
+/// Standard deviations of tracking noise: position (mm) and angle (rad, about a random axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    pub position: f64,
+    pub angle: f64,
+}
+
+impl Noise {
+    pub const NONE: Noise = Noise {
+        position: 0.0,
+        angle: 0.0,
+    };
+
+    /// Noise of `millimetres` in position and `degrees` in orientation.
+    pub fn new(millimetres: f64, degrees: f64) -> Noise {
+        Noise {
+            position: millimetres,
+            angle: degrees.to_radians(),
+        }
+    }
+}
+
+/// The names of the shipped examples, for `synthetic`.
+pub const EXAMPLES: [&str; 2] = ["t-slot", "box-corner"];
+
+/// The shipped example called `name`.
+pub fn synthetic(name: &str) -> Option<Synthetic> {
+    match name {
+        "t-slot" => Some(t_slot()),
+        "box-corner" => Some(box_corner()),
+        _ => None,
+    }
+}
+
+/// The real recording's T-peg set down on the U-block's right tower, slid left along the
+/// tower's top until it is over the slot, dropped in and seated.
+pub fn t_slot() -> Synthetic {
+    let upright = |x: f64, y: f64| Pose::translation(x, y, 0.0);
+    Synthetic {
+        name: "t-slot",
+        description: "A T-peg (the real recording's dimensions) set down on the right tower of a \
+                      U-block, slid left along the tower's top until it is over the slot, dropped \
+                      in and seated.",
+        held_name: "peg",
+        environment_name: "block",
+        held: shapes::t_peg(),
+        environment: shapes::u_block(),
+        truth: keyframes(&[
+            (upright(100.0, 150.0), 0),
+            // The stem's bottom lands flat on the tower's top (y = 35).
+            (upright(35.0, 70.0), 10),
+            // Slid left until the stem is over the slot.
+            (upright(0.0, 70.0), 19),
+            // Dropped into the zero-clearance slot and seated at its floor.
+            (upright(0.0, 0.0), 20),
+            (upright(0.0, 0.0), 5),
+        ]),
+        period: 0.1,
+        tolerance: 1.0,
+    }
+}
+
+/// A box set down on a floor, pushed along it into a wall, then along the wall into the corner.
+pub fn box_corner() -> Synthetic {
+    // Floor z in [-10, 0]; walls x in [60, 80] and y in [60, 80], up to z = 40.
+    let environment = shapes::rectilinear(
+        &[-100.0, 60.0, 80.0],
+        &[-100.0, 60.0, 80.0],
+        &[-10.0, 0.0, 40.0],
+        |i, j, k| k == 0 || i == 1 || j == 1,
+    );
+    Synthetic {
+        name: "box-corner",
+        description:
+            "A 40 x 30 x 20 mm box set down on a floor, pushed along it into a wall, then \
+                      along the wall into the corner.",
+        held_name: "box",
+        environment_name: "corner",
+        held: shapes::cuboid([-20.0, -15.0, 0.0], [20.0, 15.0, 20.0]),
+        environment,
+        truth: keyframes(&[
+            (Pose::translation(-30.0, -40.0, 60.0), 0),
+            (Pose::translation(0.0, 0.0, 0.0), 12),
+            (Pose::translation(40.0, 0.0, 0.0), 15),
+            (Pose::translation(40.0, 45.0, 0.0), 15),
+            (Pose::translation(40.0, 45.0, 0.0), 5),
+        ]),
+        period: 0.1,
+        tolerance: 1.0,
+    }
+}
+
+/// Poses through the keyframes: each keyframe is reached `steps` frames after the previous one
+/// (linear in position, spherical in rotation); the first keyframe is frame 1.
+fn keyframes(frames: &[(Pose, usize)]) -> Vec<Pose> {
+    let mut poses = Vec::new();
+    for (k, (pose, steps)) in frames.iter().enumerate() {
+        match k.checked_sub(1).map(|j| frames[j].0) {
+            None => poses.push(*pose),
+            Some(previous) => {
+                for s in 1..=*steps {
+                    let t = s as f64 / *steps as f64;
+                    poses.push(previous.lerp_slerp(pose, t));
+                }
+            }
+        }
+    }
+    poses
+}
+
+impl Synthetic {
+    /// The observed relative poses: the truth with seeded Gaussian noise on every frame.
+    pub fn observe(&self, noise: Noise, seed: u64) -> Vec<Pose> {
+        let mut random = Gaussian::new(seed);
+        self.truth
+            .iter()
+            .map(|truth| {
+                let shift =
+                    na::Vector3::new(random.next(), random.next(), random.next()) * noise.position;
+                let axis = na::Vector3::new(random.next(), random.next(), random.next());
+                let angle = random.next() * noise.angle;
+                let turn = na::Unit::try_new(axis, 1e-12)
+                    .map(|axis| na::UnitQuaternion::from_axis_angle(&axis, angle))
+                    .unwrap_or_else(na::UnitQuaternion::identity);
+                Pose::from_parts(
+                    na::Translation3::from(truth.translation.vector + shift),
+                    turn * truth.rotation,
+                )
+            })
+            .collect()
+    }
+
+    /// Writes `scene.toml`, both models (OBJ) and the held object's trajectory (CSV) into `dir`.
+    pub fn write_scene(&self, dir: &Path, noise: Noise, seed: u64) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let held_file = format!("{}.obj", self.held_name);
+        let environment_file = format!("{}.obj", self.environment_name);
+        let trajectory_file = format!("{}.csv", self.held_name);
+        std::fs::write(dir.join(&held_file), obj(&self.held, self.held_name))?;
+        std::fs::write(
+            dir.join(&environment_file),
+            obj(&self.environment, self.environment_name),
+        )?;
+        let mut csv = String::from("time,x,y,z,qx,qy,qz,qw\n");
+        for (i, pose) in self.observe(noise, seed).iter().enumerate() {
+            let t = pose.translation.vector;
+            let q = pose.rotation.quaternion();
+            let _ = writeln!(
+                csv,
+                "{:.3},{:.4},{:.4},{:.4},{:.7},{:.7},{:.7},{:.7}",
+                i as f64 * self.period,
+                t.x,
+                t.y,
+                t.z,
+                q.i,
+                q.j,
+                q.k,
+                q.w
+            );
+        }
+        std::fs::write(dir.join(&trajectory_file), csv)?;
+        let scene = format!(
+            "# {description}\n# Generated by `apo example {name}` (noise {position} mm / {angle:.3}°, seed {seed}).\n\
+             units = \"mm\"\ntolerance = {tolerance:?}\nheld = \"{held}\"\nenvironment = \"{environment}\"\n\n\
+             [objects.{held}]\nmodel = \"{held_file}\"\ntrajectory = \"{trajectory_file}\"\n\n\
+             [objects.{environment}]\nmodel = \"{environment_file}\"\npose = [0, 0, 0, 0, 0, 0, 1]\n",
+            description = self.description,
+            name = self.name,
+            position = noise.position,
+            angle = noise.angle.to_degrees(),
+            tolerance = self.tolerance,
+            held = self.held_name,
+            environment = self.environment_name,
+        );
+        std::fs::write(dir.join("scene.toml"), scene)
+    }
+}
+
+fn obj(mesh: &TriangleMesh, name: &str) -> String {
+    let mut text = format!("# {name}: written by apo (millimetres)\no {name}\n");
+    for v in &mesh.vertices {
+        let _ = writeln!(text, "v {} {} {}", v.x, v.y, v.z);
+    }
+    for t in &mesh.triangles {
+        let _ = writeln!(text, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    text
+}
+
+/// Seeded standard normal numbers: SplitMix64 and the Box–Muller transform. Small and exactly
+/// reproducible across platforms, which golden files need.
+struct Gaussian {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    fn new(seed: u64) -> Gaussian {
+        Gaussian {
+            state: seed,
+            spare: None,
+        }
+    }
+
+    fn uniform(&mut self) -> f64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        // 53 random bits in (0, 1].
+        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    fn next(&mut self) -> f64 {
+        if let Some(spare) = self.spare.take() {
+            return spare;
+        }
+        let (u, v) = (self.uniform(), self.uniform());
+        let radius = (-2.0 * u.ln()).sqrt();
+        self.spare = Some(radius * (2.0 * PI * v).sin());
+        radius * (2.0 * PI * v).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_is_seeded_and_has_the_requested_spread() {
+        let demo = box_corner();
+        let a = demo.observe(Noise::new(0.5, 0.5), 7);
+        assert_eq!(a, demo.observe(Noise::new(0.5, 0.5), 7));
+        assert_ne!(a, demo.observe(Noise::new(0.5, 0.5), 8));
+        assert_eq!(demo.observe(Noise::NONE, 7), demo.truth);
+        let errors: Vec<f64> = a
+            .iter()
+            .zip(&demo.truth)
+            .flat_map(|(o, t)| {
+                (o.translation.vector - t.translation.vector)
+                    .iter()
+                    .copied()
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let sigma = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        assert!((sigma - 0.5).abs() < 0.1, "σ = {sigma}");
+    }
+
+    #[test]
+    fn keyframes_are_reached_exactly() {
+        let demo = t_slot();
+        assert_eq!(demo.truth.len(), 1 + 10 + 19 + 20 + 5);
+        assert_eq!(demo.truth[10], Pose::translation(35.0, 70.0, 0.0));
+        assert_eq!(demo.truth[29], Pose::translation(0.0, 70.0, 0.0));
+        assert_eq!(*demo.truth.last().expect("frames"), Pose::identity());
+    }
+}
