@@ -60,6 +60,11 @@ impl Analyzer {
         &self.settings
     }
 
+    /// The limits of pose correction (derived from the tolerance).
+    pub fn limits(&self) -> &CorrectionLimits {
+        &self.limits
+    }
+
     /// Detects the contacts at `observed`, corrects the pose so that they hold exactly (dropping
     /// those that cannot), detects again until no new contact appears, and computes the indices.
     pub fn analyze(&mut self, observed: &Pose) -> Result<FrameAnalysis, DofError> {

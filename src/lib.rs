@@ -18,3 +18,4 @@ pub mod contact;
 pub mod dof;
 pub mod geom;
 pub mod observe;
+pub mod recognize;

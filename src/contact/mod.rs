@@ -17,6 +17,20 @@ pub use correct::{correct, Correction, CorrectionLimits};
 pub use detect::detect;
 pub use features::PlacedHeld;
 
+/// The geometry (point, normal, gap) of a known feature pair with the held body at `pose`,
+/// without any tolerance or validity test (`None` when the pair has no geometry there, e.g. an
+/// EE pair whose edges are parallel). The recognizer evaluates one state's contacts at another
+/// state's pose with it.
+pub fn evaluate(
+    held: &crate::geom::Polyhedron,
+    environment: &crate::geom::Polyhedron,
+    pose: &crate::geom::Pose,
+    pair: (ContactKind, Feature, Feature),
+) -> Option<Contact> {
+    let placed = PlacedHeld::new(held, pose);
+    detect::evaluate(&placed, environment, pair.0, pair.1, pair.2)
+}
+
 /// The three kinds of polyhedral point contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 pub enum ContactKind {

@@ -1,0 +1,428 @@
+//! Recognition (DESIGN §4): from an analysed demonstration to contact states, the DOF
+//! transitions between them and the sub-skill statement of each transition, with its parameters.
+//!
+//! - `segment`: frames → runs of one contact relation → states (cone equivalence, persistence,
+//!   merges);
+//! - `cone`: equal cones and cone faces of two configurations, compared at one pose;
+//! - `singular`: the singular state between two states that are not graph neighbours;
+//! - `classify`: DOF transitions per component and the statement table;
+//! - `parameters`: directions, axes, centres and force/speed defaults;
+//! - `settings`: [`RecognizerSettings`] and the scene's `[compile]` table.
+//!
+//! [`recognize`] analyses every frame once (the analyzer caches indices per relation); cone
+//! comparisons run only where the relation changes (cached per relation pair), singular-state
+//! searches only where two states are not neighbours.
+
+mod classify;
+mod cone;
+mod parameters;
+mod segment;
+mod settings;
+mod singular;
+
+use std::path::PathBuf;
+
+use serde_json::{json, Value};
+
+use crate::analysis::{FrameAnalysis, Scene};
+use crate::contact::ContactSet;
+use crate::dof::{DofError, DofIndices};
+use crate::geom::Pose;
+
+pub use classify::{dof_transitions, statement, DofTransition, Evidence, Statement};
+pub use parameters::StatementParameters;
+pub use settings::RecognizerSettings;
+
+use cone::{Configuration, Geometry};
+use parameters::End;
+use segment::{Equivalence, RunBuilder};
+
+/// A contact state: observed over a range of frames, or inserted (a singular state no frame
+/// shows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub id: usize,
+    /// First and last frame number; `None` for an inserted state.
+    pub frames: Option<[usize; 2]>,
+    pub inserted: bool,
+    /// The contacts at `pose`.
+    pub contacts: ContactSet,
+    pub indices: DofIndices,
+    /// The representative pose: the corrected pose of the state's own frame nearest the middle
+    /// of its frame range (merged flicker frames excluded); for an inserted state, the singular
+    /// configuration found from the geometry.
+    pub pose: Pose,
+}
+
+/// A transition between consecutive states and the statement that programs it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition {
+    pub from: usize,
+    pub to: usize,
+    /// The first frame of the target state; for an inserted target, of the next observed state.
+    pub frame: usize,
+    pub translation: DofTransition,
+    pub rotation: DofTransition,
+    pub statement: Statement,
+    pub parameters: StatementParameters,
+}
+
+/// Frames merged into a neighbouring state, and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Merge {
+    pub frames: [usize; 2],
+    pub reason: String,
+}
+
+/// The recognised structure of a demonstration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recognition {
+    pub frames: usize,
+    pub states: Vec<State>,
+    pub transitions: Vec<Transition>,
+    pub merged: Vec<Merge>,
+}
+
+/// Why a demonstration cannot be recognised.
+#[derive(Debug, thiserror::Error, miette::Diagnostic)]
+pub enum RecognizeError {
+    #[error("{} has no frames to recognise", source_file.display())]
+    #[diagnostic(
+        code(apo::recognize::no_frames),
+        help("a demonstration needs at least one frame in which both objects were observed")
+    )]
+    NoFrames { source_file: PathBuf },
+
+    #[error("frame {frame} of {}: {source}", source_file.display())]
+    #[diagnostic(
+        code(apo::recognize::dof),
+        help("the contact set of this frame could not be analysed; `apo analyze DEMO --frame N` shows it")
+    )]
+    Dof {
+        frame: usize,
+        source_file: PathBuf,
+        source: DofError,
+    },
+
+    #[error("{}: unknown [compile] setting `{key}`", source_file.display())]
+    #[diagnostic(
+        code(apo::recognize::unknown_setting),
+        help("the [compile] table takes: {known}")
+    )]
+    UnknownSetting {
+        key: String,
+        known: String,
+        source_file: PathBuf,
+    },
+
+    #[error("{}: [compile] setting `{key}` = {value} is not {expected}", source_file.display())]
+    #[diagnostic(
+        code(apo::recognize::bad_setting),
+        help("write e.g. `{key} = 5` in the scene's [compile] table")
+    )]
+    BadSetting {
+        key: String,
+        value: String,
+        expected: String,
+        source_file: PathBuf,
+    },
+}
+
+fn configuration(analysis: &FrameAnalysis) -> Configuration<'_> {
+    Configuration {
+        pose: &analysis.corrected,
+        contacts: &analysis.contacts,
+        indices: &analysis.indices,
+    }
+}
+
+/// One step between consecutive states, before classification.
+struct Step {
+    from: usize,
+    to: usize,
+    frame: usize,
+    arrival_pose: Pose,
+    arrival_contacts: ContactSet,
+    adds_contacts: bool,
+    removes_contacts: bool,
+}
+
+/// Recognises the contact states, transitions and statements of a scene's demonstration.
+pub fn recognize(
+    scene: &mut Scene,
+    settings: &RecognizerSettings,
+) -> Result<Recognition, RecognizeError> {
+    let Scene {
+        demonstration,
+        analyzer,
+    } = scene;
+    let frames = &demonstration.frames;
+    let source_file = demonstration.source.clone();
+    let dof_error = |frame: usize| {
+        let source_file = source_file.clone();
+        move |source: DofError| RecognizeError::Dof {
+            frame,
+            source_file,
+            source,
+        }
+    };
+    if frames.is_empty() {
+        return Err(RecognizeError::NoFrames { source_file });
+    }
+
+    let mut builder = RunBuilder::default();
+    for (index, frame) in frames.iter().enumerate() {
+        let analysis = analyzer
+            .analyze(&frame.held_in_environment)
+            .map_err(dof_error(frame.number))?;
+        builder.push(index, analysis);
+    }
+    let runs = builder.finish();
+
+    let duration = match (
+        frames.first().and_then(|f| f.time),
+        frames.last().and_then(|f| f.time),
+    ) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    let persistence = settings.persistence(frames.len(), duration);
+    let held = analyzer.held().clone();
+    let environment = analyzer.environment().clone();
+    let geometry = Geometry {
+        held: &held,
+        environment: &environment,
+        tolerance: analyzer.settings().tolerance,
+        cone_tolerance: settings.cone_tolerance,
+    };
+    let mut equivalence = Equivalence::new(geometry);
+    let number = |index: usize| frames[index].number;
+    let (segments, merged) = segment::segment(&runs, &mut equivalence, persistence, number);
+
+    let mut states: Vec<State> = Vec::new();
+    let mut steps: Vec<Step> = Vec::new();
+    for (k, seg) in segments.iter().enumerate() {
+        let middle = segment::representative(&runs, seg);
+        let frame = &frames[middle];
+        let analysis = analyzer
+            .analyze(&frame.held_in_environment)
+            .map_err(dof_error(frame.number))?;
+        states.push(State {
+            id: states.len(),
+            frames: Some([number(seg.first), number(seg.last)]),
+            inserted: false,
+            contacts: analysis.contacts,
+            indices: analysis.indices,
+            pose: analysis.corrected,
+        });
+        let Some(next) = segments.get(k + 1) else {
+            break;
+        };
+        let (Some(&a), Some(&b)) = (seg.members.last(), next.members.first()) else {
+            continue;
+        };
+        let (last, first) = (&runs[a].last_analysis, &runs[b].first_analysis);
+        let adds_contacts = geometry.contained(configuration(first), configuration(last));
+        let removes_contacts = geometry.contained(configuration(last), configuration(first));
+        let from = states.len() - 1;
+        let target_frame = number(next.first);
+        if !adds_contacts && !removes_contacts {
+            let found = singular::find(analyzer, configuration(last), configuration(first))
+                .map_err(dof_error(target_frame))?;
+            if let Some(found) = found {
+                let id = states.len();
+                steps.push(Step {
+                    from,
+                    to: id,
+                    frame: target_frame,
+                    arrival_pose: found.pose,
+                    arrival_contacts: found.contacts.clone(),
+                    adds_contacts: false,
+                    removes_contacts: false,
+                });
+                states.push(State {
+                    id,
+                    frames: None,
+                    inserted: true,
+                    contacts: found.contacts,
+                    indices: found.indices,
+                    pose: found.pose,
+                });
+                steps.push(Step {
+                    from: id,
+                    to: id + 1,
+                    frame: target_frame,
+                    arrival_pose: first.corrected,
+                    arrival_contacts: first.contacts.clone(),
+                    adds_contacts: false,
+                    removes_contacts: false,
+                });
+                continue;
+            }
+        }
+        steps.push(Step {
+            from,
+            to: from + 1,
+            frame: target_frame,
+            arrival_pose: first.corrected,
+            arrival_contacts: first.contacts.clone(),
+            adds_contacts,
+            removes_contacts,
+        });
+    }
+
+    let rotation_length = settings
+        .rotation_length
+        .unwrap_or_else(|| half_diagonal(&held));
+    let metres_per_unit = demonstration.units.in_metres();
+    let mut transitions = Vec::with_capacity(steps.len());
+    for step in steps {
+        let (source, target) = (&states[step.from], &states[step.to]);
+        let [translation, rotation] = dof_transitions(&source.indices, &target.indices);
+        let measured = parameters::measure(
+            End {
+                pose: &source.pose,
+                contacts: &source.contacts,
+            },
+            End {
+                pose: &step.arrival_pose,
+                contacts: &step.arrival_contacts,
+            },
+            &target.contacts,
+        )
+        .map_err(dof_error(step.frame))?;
+        let evidence = Evidence {
+            translation: measured.restricted_translation,
+            rotation: measured.restricted_rotation * rotation_length,
+            adds_contacts: step.adds_contacts,
+            removes_contacts: step.removes_contacts,
+        };
+        let statement = statement(
+            &source.indices,
+            &target.indices,
+            [translation, rotation],
+            &evidence,
+        );
+        transitions.push(Transition {
+            from: step.from,
+            to: step.to,
+            frame: step.frame,
+            translation,
+            rotation,
+            statement,
+            parameters: parameters::parameters(statement, &measured, settings, metres_per_unit),
+        });
+    }
+
+    Ok(Recognition {
+        frames: frames.len(),
+        states,
+        transitions,
+        merged,
+    })
+}
+
+/// Half the diagonal of a polyhedron's bounding box.
+fn half_diagonal(shape: &crate::geom::Polyhedron) -> f64 {
+    let mut low = crate::geom::Vector::repeat(f64::INFINITY);
+    let mut high = crate::geom::Vector::repeat(f64::NEG_INFINITY);
+    for v in &shape.vertices {
+        low = low.inf(&v.coords);
+        high = high.sup(&v.coords);
+    }
+    let diagonal = (high - low).norm();
+    if diagonal.is_finite() && diagonal > 0.0 {
+        diagonal / 2.0
+    } else {
+        1.0
+    }
+}
+
+/// Rounds to a millionth of a scene unit, so that reports do not show solver noise.
+fn rounded(x: f64) -> f64 {
+    let r = (x * 1e6).round() / 1e6;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+fn contacts_json(set: &ContactSet) -> Value {
+    let round3 = |v: &[f64]| v.iter().map(|&x| rounded(x)).collect::<Vec<f64>>();
+    Value::Array(
+        set.contacts
+            .iter()
+            .map(|c| {
+                json!({
+                    "kind": c.kind,
+                    "held_feature": c.held_feature,
+                    "env_feature": c.env_feature,
+                    "point": round3(c.point.coords.as_slice()),
+                    "normal": round3(c.normal.as_slice()),
+                    "gap": rounded(c.gap),
+                    "group": c.group,
+                })
+            })
+            .collect(),
+    )
+}
+
+fn indices_json(indices: &DofIndices) -> Value {
+    let triple = |t: &crate::dof::Triple| [t.maintaining, t.detaching, t.constraining];
+    json!({
+        "t": triple(&indices.translation),
+        "r": triple(&indices.rotation),
+        "restricted": indices.restricted,
+        "singular": indices.singular,
+    })
+}
+
+impl Recognition {
+    /// The statements in order.
+    pub fn statements(&self) -> Vec<Statement> {
+        self.transitions.iter().map(|t| t.statement).collect()
+    }
+
+    /// The report of DESIGN §8: frames, states, transitions and merges.
+    pub fn report_json(&self) -> Value {
+        let states: Vec<Value> = self
+            .states
+            .iter()
+            .map(|s| {
+                json!({
+                    "id": s.id,
+                    "frames": s.frames,
+                    "inserted": s.inserted,
+                    "contacts": contacts_json(&s.contacts),
+                    "indices": indices_json(&s.indices),
+                })
+            })
+            .collect();
+        let transitions: Vec<Value> = self
+            .transitions
+            .iter()
+            .map(|t| {
+                json!({
+                    "from": t.from,
+                    "to": t.to,
+                    "frame": t.frame,
+                    "translation": t.translation.as_str(),
+                    "rotation": t.rotation.as_str(),
+                    "statement": t.statement.as_str(),
+                })
+            })
+            .collect();
+        let merged: Vec<Value> = self
+            .merged
+            .iter()
+            .map(|m| json!({"frames": m.frames, "reason": m.reason}))
+            .collect();
+        json!({
+            "frames": self.frames,
+            "states": states,
+            "transitions": transitions,
+            "merged": merged,
+        })
+    }
+}

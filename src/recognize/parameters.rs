@@ -1,0 +1,198 @@
+//! Statement parameters from the corrected demonstration and the state geometry: the motion
+//! direction, the rotation axis and centre, and the force and speed defaults; and the
+//! demonstrated-motion evidence that decides between a translational and a rotational slide.
+//!
+//! The demonstrated motion of a transition is the rigid displacement `D` from the source state's
+//! representative pose to the target's arrival pose (its first frame; a singular state's own
+//! pose). It is measured at the *contact point*: the centroid `c` of the target's arrival
+//! contacts, traced back with the held body (`Δ = c − D⁻¹ c`), because that is the point whose
+//! motion makes or keeps the contact; and as the rotation vector `θ` of `D`.
+//! - direction: `Δ` projected onto the source's maintaining translations (null N), normalised;
+//! - rotation axis: `θ` projected onto the source's maintaining rotation axes (the ω-block of
+//!   null A), normalised; its angle is the projection's length;
+//! - rotation centre: the screw axis of the source's maintaining twist that rotates about that
+//!   axis (the C-space rotation centre of the paper's §5.1.2), at the point nearest the source's
+//!   contact centroid.
+//! - evidence (classify): `Δ` within the source's maintaining translations and beyond the
+//!   target's (the part the target newly restricts), against `θ` within the source's maintaining
+//!   axes and beyond the target's, times the rotation length.
+
+use serde::Serialize;
+
+use crate::contact::ContactSet;
+use crate::dof::{motion_spaces, DofError, PointContact};
+use crate::geom::{Point, Pose, Vector};
+
+use super::classify::Statement;
+use super::RecognizerSettings;
+
+/// The parameters of one statement, in the environment frame and scene units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StatementParameters {
+    /// Unit translation direction (within the source state's maintaining translations), if the
+    /// demonstrated motion has a component there.
+    pub direction: Option<Vector>,
+    /// The demonstrated displacement of the contact point (scene units).
+    pub displacement: Vector,
+    /// Unit rotation axis (within the source's maintaining rotation axes), if any.
+    pub rotation_axis: Option<Vector>,
+    /// The demonstrated rotation about `rotation_axis`, rad.
+    pub rotation_angle: f64,
+    pub rotation_centre: Option<Point>,
+    /// Scene units per second.
+    pub speed: f64,
+    /// rad/s.
+    pub rotation_speed: f64,
+    /// The `until` force of the statement, N: the contact force for make-contacts and moves,
+    /// the release force for slides and departs.
+    pub force_threshold: f64,
+    /// The force a slide presses with, N.
+    pub press_force: Option<f64>,
+    /// The supervising guard, N.
+    pub guard_force: f64,
+}
+
+/// One end of a transition: a pose and the contacts there.
+#[derive(Clone, Copy)]
+pub(crate) struct End<'a> {
+    pub pose: &'a Pose,
+    pub contacts: &'a ContactSet,
+}
+
+/// What one transition's geometry gives: the parameters and the classification evidence.
+pub(crate) struct Measured {
+    pub direction: Option<Vector>,
+    pub displacement: Vector,
+    pub rotation_axis: Option<Vector>,
+    pub rotation_angle: f64,
+    pub rotation_centre: Option<Point>,
+    /// Newly restricted translation and rotation (rad, not yet scaled by the length).
+    pub restricted_translation: f64,
+    pub restricted_rotation: f64,
+}
+
+fn regular(set: &ContactSet) -> Vec<PointContact> {
+    set.regular().map(|c| c.point_contact()).collect()
+}
+
+fn centroid(set: &ContactSet) -> Option<Point> {
+    let n = set.contacts.len();
+    (n > 0).then(|| {
+        Point::from(set.contacts.iter().map(|c| c.point.coords).sum::<Vector>() / n as f64)
+    })
+}
+
+/// Orthonormal basis of the span of `vectors` (Gram–Schmidt, dropping dependent ones).
+fn orthonormal(vectors: impl Iterator<Item = Vector>) -> Vec<Vector> {
+    let mut basis: Vec<Vector> = Vec::new();
+    for v in vectors {
+        let mut u = v;
+        for _ in 0..2 {
+            for b in &basis {
+                u -= b * b.dot(&u);
+            }
+        }
+        if u.norm() > 1e-8 {
+            basis.push(u.normalize());
+        }
+    }
+    basis
+}
+
+fn project(v: &Vector, basis: &[Vector]) -> Vector {
+    basis.iter().map(|b| b * b.dot(v)).sum()
+}
+
+/// Measures a transition from `source` (the source state's representative) to `arrival` (the
+/// target's first configuration), with `target` the target state's contacts (all alternatives
+/// count as restricting).
+pub(crate) fn measure(
+    source: End,
+    arrival: End,
+    target: &ContactSet,
+) -> Result<Measured, DofError> {
+    let motion = arrival.pose * source.pose.inverse();
+    let point = centroid(arrival.contacts)
+        .or_else(|| centroid(source.contacts))
+        .unwrap_or_else(|| Point::from(arrival.pose.translation.vector));
+    let displacement = point - motion.inverse_transform_point(&point);
+    let rotation = motion.rotation.scaled_axis();
+
+    let spaces = motion_spaces(&regular(source.contacts))?;
+    let translations = spaces.translations.clone();
+    let axes = orthonormal(spaces.twists.iter().map(|t| t.omega));
+    let along = project(&displacement, &translations);
+    let direction = (along.norm() > 1e-9 * (1.0 + displacement.norm())).then(|| along.normalize());
+    let about = project(&rotation, &axes);
+    let rotation_axis = (about.norm() > 1e-9).then(|| about.normalize());
+    let rotation_centre = rotation_axis.and_then(|axis| {
+        // The maintaining twist whose ω is closest to the axis: least squares over the basis.
+        let omegas: Vec<Vector> = spaces.twists.iter().map(|t| t.omega).collect();
+        let mut gram = crate::geom::na::DMatrix::<f64>::zeros(omegas.len(), omegas.len());
+        let mut rhs = crate::geom::na::DVector::<f64>::zeros(omegas.len());
+        for (i, a) in omegas.iter().enumerate() {
+            rhs[i] = a.dot(&axis);
+            for (j, b) in omegas.iter().enumerate() {
+                gram[(i, j)] = a.dot(b);
+            }
+        }
+        let alpha = gram.svd(true, true).solve(&rhs, 1e-12).ok()?;
+        let (mut v, mut omega) = (Vector::zeros(), Vector::zeros());
+        for (i, t) in spaces.twists.iter().enumerate() {
+            v += t.v * alpha[i];
+            omega += t.omega * alpha[i];
+        }
+        let length = omega.norm_squared();
+        (length > 1e-18).then(|| {
+            let on_axis = Point::from(omega.cross(&v) / length);
+            let unit = omega.normalize();
+            let reference = centroid(source.contacts).unwrap_or(point);
+            on_axis + unit * unit.dot(&(reference - on_axis))
+        })
+    });
+
+    let all: Vec<PointContact> = target.contacts.iter().map(|c| c.point_contact()).collect();
+    let restricted = motion_spaces(&all)?;
+    let free_axes = orthonormal(restricted.twists.iter().map(|t| t.omega));
+    let newly_restricted_translation = along - project(&along, &restricted.translations);
+    let newly_restricted_rotation = about - project(&about, &free_axes);
+    Ok(Measured {
+        direction,
+        displacement,
+        rotation_axis,
+        rotation_angle: about.norm(),
+        rotation_centre,
+        restricted_translation: newly_restricted_translation.norm(),
+        restricted_rotation: newly_restricted_rotation.norm(),
+    })
+}
+
+/// The statement's parameters: the measured geometry plus the settings' speeds and forces.
+pub(crate) fn parameters(
+    statement: Statement,
+    measured: &Measured,
+    settings: &RecognizerSettings,
+    metres_per_unit: f64,
+) -> StatementParameters {
+    let slides = matches!(
+        statement,
+        Statement::Slide | Statement::SlideRot | Statement::Depart
+    );
+    StatementParameters {
+        direction: measured.direction,
+        displacement: measured.displacement,
+        rotation_axis: measured.rotation_axis,
+        rotation_angle: measured.rotation_angle,
+        rotation_centre: measured.rotation_centre,
+        speed: settings.speed_mm_per_s * 1e-3 / metres_per_unit,
+        rotation_speed: settings.rotation_speed_deg_per_s.to_radians(),
+        force_threshold: if slides {
+            settings.release_force
+        } else {
+            settings.contact_force
+        },
+        press_force: matches!(statement, Statement::Slide | Statement::SlideRot)
+            .then_some(settings.press_force),
+        guard_force: settings.guard_force,
+    }
+}

@@ -1,0 +1,227 @@
+//! Segmentation: frames → runs of one contact relation → states.
+//!
+//! 1. Consecutive frames with the same [`ContactRelation`] form a *run* (the relation is interned,
+//!    so a frame costs one hash lookup after its analysis).
+//! 2. Adjacent runs whose relations are the same contact state — equal cones, compared at one
+//!    pose (see `cone`) — are joined into one *segment*. The comparison runs only where the
+//!    relation changes and is cached per pair of relations.
+//! 3. Persistence: a segment shorter than the persistence (in frames) is a flicker. The shortest
+//!    one is merged first (ties: the earliest): into both neighbours when they are the same
+//!    state (a flicker inside a run), else into the preceding segment (the following one for the
+//!    first), so that the next state starts at its first persistent frame. Every merge is
+//!    recorded with its frames and the reason.
+//!
+//! A segment keeps the runs that are its own (*members*), not the flickers merged into it: its
+//! boundary configurations (first and last member frame) and its representative frame (the
+//! member frame nearest the middle of its frame range) come from members only.
+
+use std::collections::HashMap;
+
+use crate::analysis::FrameAnalysis;
+use crate::contact::ContactRelation;
+
+use super::cone::{Configuration, Geometry};
+use super::Merge;
+
+/// Consecutive frames (by index into the demonstration's frames) with one relation.
+#[derive(Debug, Clone)]
+pub(crate) struct Run {
+    pub relation: usize,
+    pub first: usize,
+    pub last: usize,
+    pub first_analysis: FrameAnalysis,
+    pub last_analysis: FrameAnalysis,
+}
+
+/// Builds runs from analysed frames streamed in order.
+#[derive(Default)]
+pub(crate) struct RunBuilder {
+    relations: HashMap<ContactRelation, usize>,
+    runs: Vec<Run>,
+    previous: Option<(usize, FrameAnalysis)>,
+}
+
+impl RunBuilder {
+    pub(crate) fn push(&mut self, index: usize, analysis: FrameAnalysis) {
+        let relation = analysis.contacts.relation();
+        let next_id = self.relations.len();
+        let id = *self.relations.entry(relation).or_insert(next_id);
+        match self.runs.last_mut() {
+            Some(run) if run.relation == id => {
+                run.last = index;
+                self.previous = Some((index, analysis));
+            }
+            _ => {
+                self.close();
+                self.runs.push(Run {
+                    relation: id,
+                    first: index,
+                    last: index,
+                    first_analysis: analysis.clone(),
+                    last_analysis: analysis.clone(),
+                });
+                self.previous = Some((index, analysis));
+            }
+        }
+    }
+
+    /// Stores the last frame's analysis in the run it ended.
+    fn close(&mut self) {
+        if let (Some(run), Some((index, analysis))) = (self.runs.last_mut(), self.previous.take()) {
+            if run.last == index {
+                run.last_analysis = analysis;
+            }
+        }
+    }
+
+    pub(crate) fn finish(mut self) -> Vec<Run> {
+        self.close();
+        self.runs
+    }
+}
+
+/// Frames `first..=last` (indices) with the runs that are the state's own.
+#[derive(Debug, Clone)]
+pub(crate) struct Segment {
+    pub first: usize,
+    pub last: usize,
+    pub members: Vec<usize>,
+}
+
+impl Segment {
+    fn len(&self) -> usize {
+        self.last - self.first + 1
+    }
+}
+
+fn configuration(analysis: &FrameAnalysis) -> Configuration<'_> {
+    Configuration {
+        pose: &analysis.corrected,
+        contacts: &analysis.contacts,
+        indices: &analysis.indices,
+    }
+}
+
+/// Equivalence of run relations across a boundary, cached per (earlier, later) relation pair.
+pub(crate) struct Equivalence<'g> {
+    geometry: Geometry<'g>,
+    cache: HashMap<(usize, usize), bool>,
+}
+
+impl<'g> Equivalence<'g> {
+    pub(crate) fn new(geometry: Geometry<'g>) -> Self {
+        Equivalence {
+            geometry,
+            cache: HashMap::new(),
+        }
+    }
+
+    /// Whether the state ending with run `a` continues in run `b`.
+    fn runs(&mut self, a: &Run, b: &Run) -> bool {
+        if a.relation == b.relation {
+            return true;
+        }
+        let key = (a.relation.min(b.relation), a.relation.max(b.relation));
+        if let Some(&known) = self.cache.get(&key) {
+            return known;
+        }
+        let same = self.geometry.equivalent(
+            configuration(&a.last_analysis),
+            configuration(&b.first_analysis),
+        );
+        self.cache.insert(key, same);
+        same
+    }
+
+    fn segments(&mut self, runs: &[Run], a: &Segment, b: &Segment) -> bool {
+        match (a.members.last(), b.members.first()) {
+            (Some(&x), Some(&y)) => self.runs(&runs[x], &runs[y]),
+            _ => false,
+        }
+    }
+}
+
+/// Segments of `runs` (see the module docs), with the merges made; `number` maps a frame index
+/// to its frame number for the merge records.
+pub(crate) fn segment(
+    runs: &[Run],
+    equivalence: &mut Equivalence,
+    persistence: usize,
+    number: impl Fn(usize) -> usize,
+) -> (Vec<Segment>, Vec<Merge>) {
+    let mut segments: Vec<Segment> = Vec::new();
+    for (i, run) in runs.iter().enumerate() {
+        let joins = segments
+            .last()
+            .and_then(|s| s.members.last())
+            .is_some_and(|&m| equivalence.runs(&runs[m], run));
+        match segments.last_mut() {
+            Some(s) if joins => {
+                s.last = run.last;
+                s.members.push(i);
+            }
+            _ => segments.push(Segment {
+                first: run.first,
+                last: run.last,
+                members: vec![i],
+            }),
+        }
+    }
+
+    let mut merged = Vec::new();
+    while segments.len() > 1 {
+        let Some(i) = (0..segments.len())
+            .filter(|&i| segments[i].len() < persistence)
+            .min_by_key(|&i| (segments[i].len(), i))
+        else {
+            break;
+        };
+        let flicker = segments[i].clone();
+        let frames = [number(flicker.first), number(flicker.last)];
+        let count = flicker.len();
+        let plural = if count == 1 { "" } else { "s" };
+        let last = segments.len() - 1;
+        let reason = if i > 0
+            && i < last
+            && equivalence.segments(runs, &segments[i - 1], &segments[i + 1])
+        {
+            let next = segments.remove(i + 1);
+            segments.remove(i);
+            let before = &mut segments[i - 1];
+            before.last = next.last;
+            before.members.extend(next.members);
+            format!(
+                "{count} frame{plural} of another contact relation inside one contact state \
+                 (shorter than the persistence of {persistence} frames): a flicker"
+            )
+        } else if i > 0 {
+            segments.remove(i);
+            segments[i - 1].last = flicker.last;
+            format!(
+                "{count} frame{plural} of another contact relation, shorter than the persistence \
+                 of {persistence} frames: merged into the preceding state"
+            )
+        } else {
+            segments.remove(0);
+            segments[0].first = flicker.first;
+            format!(
+                "{count} frame{plural} of another contact relation, shorter than the persistence \
+                 of {persistence} frames: merged into the following state"
+            )
+        };
+        merged.push(Merge { frames, reason });
+    }
+    merged.sort_by_key(|m| m.frames);
+    (segments, merged)
+}
+
+/// The member frame (index) nearest the middle of a segment's frame range.
+pub(crate) fn representative(runs: &[Run], segment: &Segment) -> usize {
+    let middle = (segment.first + segment.last) / 2;
+    segment
+        .members
+        .iter()
+        .map(|&m| middle.clamp(runs[m].first, runs[m].last))
+        .min_by_key(|&f| f.abs_diff(middle))
+        .unwrap_or(segment.first)
+}
