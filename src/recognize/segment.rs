@@ -5,8 +5,8 @@
 //! 2. Adjacent runs whose relations are the same contact state — equal cones, compared at one
 //!    pose (see `cone`) — are joined into one *segment*. The comparison runs only where the
 //!    relation changes and is cached per pair of relations.
-//! 3. Persistence: a segment shorter than the persistence (in frames) is a flicker. The shortest
-//!    one is merged first (ties: the earliest): into both neighbours when they are the same
+//! 3. Persistence: a segment whose own frames (those of its member runs, not flickers merged into
+//!    it) are fewer than the persistence is a flicker. The shortest one is merged first (ties: the earliest): into both neighbours when they are the same
 //!    state (a flicker inside a run), else into the preceding segment (the following one for the
 //!    first), so that the next state starts at its first persistent frame. Every merge is
 //!    recorded with its frames and the reason.
@@ -86,6 +86,9 @@ pub(crate) struct Segment {
     pub first: usize,
     pub last: usize,
     pub members: Vec<usize>,
+    /// How many frames the member runs hold: what persistence is judged on, so that flickers
+    /// merged into a short segment do not make it persistent.
+    own: usize,
 }
 
 impl Segment {
@@ -159,11 +162,13 @@ pub(crate) fn segment(
             Some(s) if joins => {
                 s.last = run.last;
                 s.members.push(i);
+                s.own += run.last - run.first + 1;
             }
             _ => segments.push(Segment {
                 first: run.first,
                 last: run.last,
                 members: vec![i],
+                own: run.last - run.first + 1,
             }),
         }
     }
@@ -171,8 +176,8 @@ pub(crate) fn segment(
     let mut merged = Vec::new();
     while segments.len() > 1 {
         let Some(i) = (0..segments.len())
-            .filter(|&i| segments[i].len() < persistence)
-            .min_by_key(|&i| (segments[i].len(), i))
+            .filter(|&i| segments[i].own < persistence)
+            .min_by_key(|&i| (segments[i].own, i))
         else {
             break;
         };
@@ -190,6 +195,7 @@ pub(crate) fn segment(
             let before = &mut segments[i - 1];
             before.last = next.last;
             before.members.extend(next.members);
+            before.own += next.own;
             format!(
                 "{count} frame{plural} of another contact relation inside one contact state \
                  (shorter than the persistence of {persistence} frames): a flicker"

@@ -13,14 +13,16 @@
 //! 2. pose correction drives every pair of both states to zero gap from there (Gauss–Newton,
 //!    minimal-norm steps, so it moves as little as the constraints require; its limits are
 //!    widened to the distance between the two poses);
-//! 3. the contacts at the corrected pose are detected exactly, singular groups included; the
-//!    state is singular when there is a group, and its indices (with the restricted counts from
-//!    the groups' alternatives) come from the analyzer.
+//! 3. that pose is analysed like an observed one (contacts within the tolerance, corrected onto,
+//!    detected exactly, singular groups included), so that a contact a noisy boundary frame
+//!    missed is not missing from the singular state either; the state is singular when it has a
+//!    group, and its indices (restricted counts from the groups' alternatives) come from the
+//!    analyzer.
 
 use std::collections::BTreeSet;
 
 use crate::analysis::Analyzer;
-use crate::contact::{self, Contact, ContactSet, ContactSettings, CorrectionLimits};
+use crate::contact::{self, Contact, ContactSet, CorrectionLimits};
 use crate::dof::{DofError, DofIndices};
 use crate::geom::Pose;
 
@@ -98,17 +100,18 @@ pub(crate) fn find(
     if !kept(source.contacts) || !kept(target.contacts) {
         return Ok(None);
     }
-    let exact = ContactSettings {
-        tolerance: limits.residual,
-        ..*analyzer.settings()
-    };
-    let contacts = contact::detect(held, environment, &correction.pose, &exact);
-    if contacts.groups.is_empty() {
+    // Settle the configuration like any observed one: everything within the tolerance there
+    // (a noisy boundary frame may have missed a contact the singular state has) is made exact.
+    let settled = analyzer.analyze(&correction.pose)?;
+    if settled.contacts.groups.is_empty() {
         return Ok(None);
     }
-    let indices = analyzer.indices(&contacts)?;
+    // Computed afresh, not from the analyzer's per-relation cache: a noisy frame with the same
+    // relation at a slightly tilted pose can have other ranks (see the report).
+    let indices = crate::analysis::indices_of(&settled.contacts)?;
+    let (pose, contacts) = (settled.corrected, settled.contacts);
     Ok(Some(Singular {
-        pose: correction.pose,
+        pose,
         contacts,
         indices,
     }))
