@@ -1,0 +1,93 @@
+//! Recognition throughput (frames/s) on a long synthetic stream: the real recording's relative
+//! poses interpolated (screw motion between consecutive scenes) to 100 000 frames at 360 Hz,
+//! with 0.05 mm / 0.05° Gaussian noise, recognised end to end (analysis of every frame,
+//! segmentation, singular states, classification).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use apo::analysis::Scene;
+use apo::geom::{na, Pose};
+use apo::observe::Frame;
+use apo::recognize::{recognize, RecognizerSettings};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+const FRAMES: usize = 100_000;
+const RATE: f64 = 360.0;
+
+/// SplitMix64 with Box–Muller Gaussians: a seeded, dependency-free noise source.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn vector(&mut self, sigma: f64) -> na::Vector3<f64> {
+        let mut g = || {
+            let (u, v) = (self.uniform(), self.uniform());
+            sigma * (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+        };
+        na::Vector3::new(g(), g(), g())
+    }
+}
+
+fn long_stream() -> Scene {
+    let path = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/apo-viewer/peg_in_hole.pose.list"
+    ));
+    let mut scene = Scene::load(&path, Some(3.0)).expect("the recording loads");
+    let scenes: Vec<Pose> = scene
+        .demonstration
+        .frames
+        .iter()
+        .map(|f| f.held_in_environment)
+        .collect();
+    let environment = scene.demonstration.frames[0].environment_world;
+    let mut noise = Noise(7);
+    let segments = (scenes.len() - 1) as f64;
+    scene.demonstration.frames = (0..FRAMES)
+        .map(|i| {
+            let s = i as f64 / (FRAMES - 1) as f64 * segments;
+            let k = (s.floor() as usize).min(scenes.len() - 2);
+            let pose = scenes[k].lerp_slerp(&scenes[k + 1], s - k as f64);
+            let relative = na::Translation3::from(noise.vector(0.05))
+                * pose
+                * na::UnitQuaternion::from_scaled_axis(noise.vector(0.05f64.to_radians()));
+            Frame {
+                number: i + 1,
+                time: Some(i as f64 / RATE),
+                held_world: environment * relative,
+                environment_world: environment,
+                held_in_environment: relative,
+            }
+        })
+        .collect();
+    scene
+}
+
+fn bench(c: &mut Criterion) {
+    let scene = long_stream();
+    let settings = RecognizerSettings::default();
+    let mut group = c.benchmark_group("recognize");
+    group.throughput(Throughput::Elements(FRAMES as u64));
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(60));
+    group.bench_function("real_recording_interpolated_100k_frames", |b| {
+        b.iter(|| {
+            // A fresh analyzer each time: its per-relation cache starts empty, as in `apo compile`.
+            let mut scene = scene.clone();
+            recognize(&mut scene, &settings).expect("recognition succeeds")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
