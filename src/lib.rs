@@ -20,4 +20,5 @@ pub mod dof;
 pub mod geom;
 pub mod lang;
 pub mod observe;
+pub mod recognize;
 pub mod synth;
