@@ -20,5 +20,6 @@ pub mod dof;
 pub mod geom;
 pub mod lang;
 pub mod observe;
+pub mod plot;
 pub mod recognize;
 pub mod synth;

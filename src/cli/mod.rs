@@ -2,6 +2,7 @@
 //! text so that tests can read it; only `main` prints.
 
 mod analyze;
+mod compile;
 mod example;
 mod skill;
 
@@ -32,6 +33,31 @@ pub enum Command {
         /// Print one JSON object instead of the readable report.
         #[arg(long)]
         json: bool,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
+    /// Compile a demonstration into a checked sub-skill program (and a JSON report).
+    Compile {
+        /// A scene file (.toml) or an APO pose list (.list).
+        demo: PathBuf,
+        /// The program to write (`*.skill`).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Where to write the recognition report (JSON).
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
+    /// Draw the DOF timeline of a demonstration (SVG).
+    Plot {
+        /// A scene file (.toml) or an APO pose list (.list).
+        demo: PathBuf,
+        /// The SVG file to write.
+        #[arg(short, long)]
+        output: PathBuf,
         /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
@@ -105,6 +131,17 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
             json,
             tolerance,
         } => Output::success(analyze::run(&demo, frame, json, tolerance)?),
+        Command::Compile {
+            demo,
+            output,
+            report,
+            tolerance,
+        } => compile::compile(&demo, &output, report.as_deref(), tolerance)?,
+        Command::Plot {
+            demo,
+            output,
+            tolerance,
+        } => Output::success(compile::plot(&demo, &output, tolerance)?),
         Command::Example {
             name,
             dir,

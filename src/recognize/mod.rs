@@ -15,6 +15,7 @@
 
 mod classify;
 mod cone;
+mod emit;
 mod parameters;
 mod segment;
 mod settings;
@@ -30,6 +31,7 @@ use crate::dof::{DofError, DofIndices};
 use crate::geom::Pose;
 
 pub use classify::{dof_transitions, statement, DofTransition, Evidence, Statement};
+pub use emit::{program, ProgramContext};
 pub use parameters::StatementParameters;
 pub use settings::RecognizerSettings;
 
