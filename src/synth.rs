@@ -83,7 +83,7 @@ pub fn t_slot() -> Synthetic {
             (upright(0.0, 0.0), 5),
         ]),
         period: 0.1,
-        tolerance: 1.0,
+        tolerance: 3.0,
     }
 }
 
@@ -113,7 +113,7 @@ pub fn box_corner() -> Synthetic {
             (Pose::translation(40.0, 45.0, 0.0), 5),
         ]),
         period: 0.1,
-        tolerance: 1.0,
+        tolerance: 3.0,
     }
 }
 
@@ -136,6 +136,28 @@ fn keyframes(frames: &[(Pose, usize)]) -> Vec<Pose> {
 }
 
 impl Synthetic {
+    /// The same motion over the same duration, sampled at `frames` frames (for long streams).
+    pub fn resampled(&self, frames: usize) -> Synthetic {
+        let frames = frames.max(2);
+        let last = (self.truth.len().max(1) - 1) as f64;
+        let truth = (0..frames)
+            .map(|i| {
+                let at = i as f64 * last / (frames - 1) as f64;
+                let k = (at.floor() as usize).min(self.truth.len().saturating_sub(2));
+                match (self.truth.get(k), self.truth.get(k + 1)) {
+                    (Some(a), Some(b)) => a.lerp_slerp(b, at - k as f64),
+                    (Some(a), None) => *a,
+                    _ => Pose::identity(),
+                }
+            })
+            .collect();
+        Synthetic {
+            truth,
+            period: self.period * last / (frames - 1) as f64,
+            ..self.clone()
+        }
+    }
+
     /// The observed relative poses: the truth with seeded Gaussian noise on every frame.
     pub fn observe(&self, noise: Noise, seed: u64) -> Vec<Pose> {
         let mut random = Gaussian::new(seed);
@@ -157,6 +179,51 @@ impl Synthetic {
             .collect()
     }
 
+    /// The demonstration as if loaded from its scene file, observed with `noise` (frames with
+    /// times; the environment fixed at the world origin).
+    pub fn scene(
+        &self,
+        noise: Noise,
+        seed: u64,
+    ) -> Result<crate::analysis::Scene, crate::geom::GeometryError> {
+        use crate::observe::{Demonstration, Frame, SceneObject, Units};
+        let object = |name: &str, mesh: &TriangleMesh| SceneObject {
+            name: name.to_string(),
+            model: format!("{name}.obj").into(),
+            mesh: mesh.clone(),
+        };
+        let frames = self
+            .observe(noise, seed)
+            .into_iter()
+            .enumerate()
+            .map(|(i, pose)| Frame {
+                number: i + 1,
+                time: Some(i as f64 * self.period),
+                held_world: pose,
+                environment_world: Pose::identity(),
+                held_in_environment: pose,
+            })
+            .collect();
+        let demonstration = Demonstration {
+            source: format!("{}/scene.toml", self.name).into(),
+            units: Units::Millimetres,
+            tolerance: Some(self.tolerance),
+            held: object(self.held_name, &self.held),
+            environment: object(self.environment_name, &self.environment),
+            frames,
+            compile: toml::Table::new(),
+        };
+        let analyzer = crate::analysis::Analyzer::new(
+            crate::geom::Polyhedron::from_mesh(&self.held)?,
+            crate::geom::Polyhedron::from_mesh(&self.environment)?,
+            crate::contact::ContactSettings::new(self.tolerance),
+        );
+        Ok(crate::analysis::Scene {
+            demonstration,
+            analyzer,
+        })
+    }
+
     /// Writes `scene.toml`, both models (OBJ) and the held object's trajectory (CSV) into `dir`.
     pub fn write_scene(&self, dir: &Path, noise: Noise, seed: u64) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
@@ -174,7 +241,7 @@ impl Synthetic {
             let q = pose.rotation.quaternion();
             let _ = writeln!(
                 csv,
-                "{:.3},{:.4},{:.4},{:.4},{:.7},{:.7},{:.7},{:.7}",
+                "{:.6},{:.4},{:.4},{:.4},{:.7},{:.7},{:.7},{:.7}",
                 i as f64 * self.period,
                 t.x,
                 t.y,

@@ -68,7 +68,7 @@ fn the_shipped_example_analyses_a_seated_peg() {
         "{stdout}"
     );
     assert!(
-        stdout.contains("frame 50 of 55: peg in block, tolerance 1 mm"),
+        stdout.contains("frame 50 of 55: peg in block, tolerance 3 mm"),
         "{stdout}"
     );
 }

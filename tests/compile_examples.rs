@@ -153,7 +153,7 @@ fn the_timeline_plot_is_an_svg_with_every_state_and_statement() {
     assert!(text.starts_with("<svg"));
     for label in [
         "1–10",
-        "inserted",
+        "29–30",
         "50–55",
         "make_contact",
         "slide",

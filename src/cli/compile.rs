@@ -1,6 +1,7 @@
 //! `apo compile DEMO -o PROGRAM --report REPORT.json [--tolerance T]` and
 //! `apo plot DEMO -o TIMELINE.svg [--tolerance T]`.
 
+use std::io::IsTerminal;
 use std::path::{Component, Path, PathBuf};
 
 use miette::{miette, IntoDiagnostic, WrapErr};
@@ -8,14 +9,37 @@ use miette::{miette, IntoDiagnostic, WrapErr};
 use super::Output;
 use crate::analysis::Scene;
 use crate::check::{check_program, AnalysisGeometry};
-use crate::recognize::{program, recognize, ProgramContext, Recognition, RecognizerSettings};
+use crate::recognize::{
+    program, recognize_with_progress, ProgramContext, Recognition, RecognizerSettings,
+};
+
+/// Streams at least this long get a progress bar (when stderr is a terminal).
+const LONG_INPUT: usize = 5_000;
 
 fn recognise(demo: &Path, tolerance: Option<f64>) -> miette::Result<(Scene, Recognition)> {
     let mut scene = Scene::load(demo, tolerance)?;
     let settings =
         RecognizerSettings::from_table(&scene.demonstration.compile, &scene.demonstration.source)?;
-    let recognition = recognize(&mut scene, &settings)?;
-    Ok((scene, recognition))
+    let frames = scene.demonstration.frames.len();
+    let bar = (frames >= LONG_INPUT && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(frames as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "analysing frames {bar:40} {pos}/{len} ({per_sec}, {eta} left)",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let recognition = recognize_with_progress(&mut scene, &settings, &mut |done, _| {
+        if let Some(bar) = &bar {
+            bar.set_position(done as u64);
+        }
+    });
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    Ok((scene, recognition?))
 }
 
 pub fn compile(

@@ -6,7 +6,13 @@ use miette::{miette, IntoDiagnostic, WrapErr};
 
 use crate::synth::{synthetic, Noise, EXAMPLES};
 
-pub fn run(name: &str, dir: &Path, noise: &str, seed: u64) -> miette::Result<String> {
+pub fn run(
+    name: &str,
+    dir: &Path,
+    noise: &str,
+    seed: u64,
+    frames: Option<usize>,
+) -> miette::Result<String> {
     let demo = synthetic(name).ok_or_else(|| {
         miette!(
             code = "apo::example",
@@ -14,6 +20,10 @@ pub fn run(name: &str, dir: &Path, noise: &str, seed: u64) -> miette::Result<Str
             "there is no example called `{name}`"
         )
     })?;
+    let demo = match frames {
+        Some(frames) => demo.resampled(frames),
+        None => demo,
+    };
     let noise = parse_noise(noise)?;
     demo.write_scene(dir, noise, seed)
         .into_diagnostic()

@@ -74,6 +74,9 @@ pub enum Command {
         /// Seed of the noise.
         #[arg(long, default_value_t = 7)]
         seed: u64,
+        /// Resample the motion to this many frames over the same duration (long streams).
+        #[arg(long)]
+        frames: Option<usize>,
     },
     /// Print a program in canonical form (`--check` only verifies it is).
     Fmt {
@@ -147,7 +150,8 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
             dir,
             noise,
             seed,
-        } => Output::success(example::run(&name, &dir, &noise, seed)?),
+            frames,
+        } => Output::success(example::run(&name, &dir, &noise, seed, frames)?),
         Command::Fmt { program, check } => skill::fmt(&program, check),
         Command::Check { program, tolerance } => skill::check(&program, tolerance),
     })

@@ -154,6 +154,15 @@ pub fn recognize(
     scene: &mut Scene,
     settings: &RecognizerSettings,
 ) -> Result<Recognition, RecognizeError> {
+    recognize_with_progress(scene, settings, &mut |_, _| {})
+}
+
+/// [`recognize`], calling `progress(done, total)` as frames are analysed (for a progress bar).
+pub fn recognize_with_progress(
+    scene: &mut Scene,
+    settings: &RecognizerSettings,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Recognition, RecognizeError> {
     let Scene {
         demonstration,
         analyzer,
@@ -178,7 +187,11 @@ pub fn recognize(
             .analyze(&frame.held_in_environment)
             .map_err(dof_error(frame.number))?;
         builder.push(index, analysis);
+        if index % 1024 == 0 {
+            progress(index, frames.len());
+        }
     }
+    progress(frames.len(), frames.len());
     let runs = builder.finish();
 
     let duration = match (
@@ -228,7 +241,9 @@ pub fn recognize(
         let removes_contacts = geometry.contained(configuration(last), configuration(first));
         let from = states.len() - 1;
         let target_frame = number(next.first);
-        if !adds_contacts && !removes_contacts {
+        // An observed singular state is itself the step between its neighbours.
+        let singular_end = !last.contacts.groups.is_empty() || !first.contacts.groups.is_empty();
+        if !adds_contacts && !removes_contacts && !singular_end {
             let found = singular::find(analyzer, configuration(last), configuration(first))
                 .map_err(dof_error(target_frame))?;
             if let Some(found) = found {
