@@ -3,11 +3,15 @@
 //! The pipeline, in the order data flows through it:
 //!
 //! ```text
-//! observe ──▶ geom ──▶ contact ──▶ dof
-//! (scene,     (polyhedra,  (VF/FV/EE rows,     (maintaining / detaching /
-//!  poses)      poses)       singular groups,    constraining indices)
-//!                           pose correction)
+//! observe ──▶ geom ──▶ contact ──▶ dof ──▶ analysis ──▶ recognize ──▶ program text
+//! (scene,     (polyhedra) (VF/FV/EE,  (indices)  (one frame:    (states, transitions,
+//!  poses)                 singular,              detect, correct, sub-skills, emit)
+//!                         correction)            indices)
+//!
+//! program text ──▶ lang (parse, format) ──▶ check (names, units, DOF replay on analysis)
 //! ```
+//!
+//! `synth` builds the shipped example tasks, `plot` draws figures, `cli` is the command line.
 //!
 //! Library code returns typed errors (all [`miette::Diagnostic`]s) and never prints;
 //! only the `apo` binary renders them.
