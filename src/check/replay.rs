@@ -281,6 +281,9 @@ impl Interval {
     }
 }
 
+/// A measure's keyword and, for a force along or a torque about a direction, that direction.
+type BoundKey = (&'static str, Option<[u64; 3]>);
+
 /// Whether `condition` can never hold: a magnitude below zero, or bounds on one measure that
 /// exclude each other.
 fn never_holds(
@@ -309,7 +312,9 @@ fn never_holds(
             }) {
                 return true;
             }
-            let mut bounds: HashMap<String, Interval> = HashMap::new();
+            // Bounds per measure (and its direction); a condition has few operands, so a vector
+            // searched linearly beats hashing formatted keys.
+            let mut bounds: Vec<(BoundKey, Interval)> = Vec::new();
             for operand in operands {
                 let Condition::Compare(comparison) = operand else {
                     continue;
@@ -327,29 +332,38 @@ fn never_holds(
                 let value = quantity
                     .unit
                     .map_or(quantity.value, |unit| unit.to_base(quantity.value));
-                let key = format!(
-                    "{}{}",
-                    comparison.measure.keyword(),
-                    match &comparison.measure {
-                        Measure::Force { along: Some(e), .. }
-                        | Measure::Torque { about: Some(e), .. } => match vector_value(e) {
-                            Some(v) => format!(" {v:?}"),
-                            None => continue,
-                        },
-                        _ => String::new(),
-                    }
-                );
+                // The direction's bits: equal exactly when the printed vectors are equal (values
+                // are finite).
+                let direction = match &comparison.measure {
+                    Measure::Force { along: Some(e), .. }
+                    | Measure::Torque { about: Some(e), .. } => match vector_value(e) {
+                        Some(v) => Some([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]),
+                        None => continue,
+                    },
+                    _ => None,
+                };
+                let key = (comparison.measure.keyword(), direction);
                 let floor = if is_magnitude(&comparison.measure) {
                     0.0
                 } else {
                     f64::NEG_INFINITY
                 };
-                let interval = bounds.entry(key).or_insert(Interval {
-                    low: floor,
-                    low_open: false,
-                    high: f64::INFINITY,
-                    high_open: false,
-                });
+                let index = match bounds.iter().position(|(k, _)| *k == key) {
+                    Some(index) => index,
+                    None => {
+                        bounds.push((
+                            key,
+                            Interval {
+                                low: floor,
+                                low_open: false,
+                                high: f64::INFINITY,
+                                high_open: false,
+                            },
+                        ));
+                        bounds.len() - 1
+                    }
+                };
+                let interval = &mut bounds[index].1;
                 let raise = |interval: &mut Interval, low: f64, open: bool| {
                     if low > interval.low || (low == interval.low && open) {
                         interval.low = low;
@@ -374,7 +388,7 @@ fn never_holds(
                     CompareOp::NotEqual => {}
                 }
             }
-            bounds.values().any(Interval::is_empty)
+            bounds.iter().any(|(_, interval)| interval.is_empty())
         }
     }
 }
@@ -414,11 +428,12 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
 
     /// The facts of a state, analysed once; a failure is reported once, at the state.
     fn facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
-        if !self.facts.contains_key(name) {
-            let computed = self.compute_facts(name);
-            self.facts.insert(name.to_string(), computed);
+        if let Some(known) = self.facts.get(name) {
+            return known.clone();
         }
-        self.facts.get(name).cloned().flatten()
+        let computed = self.compute_facts(name);
+        self.facts.insert(name.to_string(), computed.clone());
+        computed
     }
 
     fn compute_facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
