@@ -10,32 +10,11 @@ use apo::analysis::Scene;
 use apo::geom::{na, Pose};
 use apo::observe::Frame;
 use apo::recognize::{recognize, RecognizerSettings};
+use apo::synth::Gaussian;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 const FRAMES: usize = 100_000;
 const RATE: f64 = 360.0;
-
-/// SplitMix64 with Box–Muller Gaussians: a seeded, dependency-free noise source.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn vector(&mut self, sigma: f64) -> na::Vector3<f64> {
-        let mut g = || {
-            let (u, v) = (self.uniform(), self.uniform());
-            sigma * (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-        };
-        na::Vector3::new(g(), g(), g())
-    }
-}
 
 fn long_stream() -> Scene {
     let path = PathBuf::from(concat!(
@@ -50,7 +29,7 @@ fn long_stream() -> Scene {
         .map(|f| f.held_in_environment)
         .collect();
     let environment = scene.demonstration.frames[0].environment_world;
-    let mut noise = Noise(7);
+    let mut noise = Gaussian::new(7);
     let segments = (scenes.len() - 1) as f64;
     scene.demonstration.frames = (0..FRAMES)
         .map(|i| {

@@ -22,6 +22,7 @@ pub mod cli;
 pub mod contact;
 pub mod dof;
 pub mod geom;
+pub mod json;
 pub mod lang;
 pub mod observe;
 pub mod plot;

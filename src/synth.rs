@@ -283,13 +283,13 @@ fn obj(mesh: &TriangleMesh, name: &str) -> String {
 
 /// Seeded standard normal numbers: SplitMix64 and the Box–Muller transform. Small and exactly
 /// reproducible across platforms, which golden files need.
-struct Gaussian {
+pub struct Gaussian {
     state: u64,
     spare: Option<f64>,
 }
 
 impl Gaussian {
-    fn new(seed: u64) -> Gaussian {
+    pub fn new(seed: u64) -> Gaussian {
         Gaussian {
             state: seed,
             spare: None,
@@ -306,7 +306,14 @@ impl Gaussian {
         ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
     }
 
-    fn next(&mut self) -> f64 {
+    /// A vector of three independent samples with standard deviation `sigma`.
+    pub fn vector(&mut self, sigma: f64) -> na::Vector3<f64> {
+        na::Vector3::new(self.next(), self.next(), self.next()) * sigma
+    }
+
+    /// The next standard normal sample.
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> f64 {
         if let Some(spare) = self.spare.take() {
             return spare;
         }

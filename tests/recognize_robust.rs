@@ -8,6 +8,7 @@ use apo::analysis::Scene;
 use apo::geom::{na, Pose};
 use apo::observe::Frame;
 use apo::recognize::{recognize, RecognizerSettings, Statement};
+use apo::synth::Gaussian;
 
 fn recording() -> Scene {
     let path = PathBuf::from(concat!(
@@ -17,41 +18,14 @@ fn recording() -> Scene {
     Scene::load(&path, Some(3.0)).expect("recording loads")
 }
 
-/// A small seeded generator (SplitMix64) with Gaussian samples (Box–Muller).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn gaussian(&mut self, sigma: f64) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        sigma * (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-
-    fn vector(&mut self, sigma: f64) -> na::Vector3<f64> {
-        na::Vector3::new(
-            self.gaussian(sigma),
-            self.gaussian(sigma),
-            self.gaussian(sigma),
-        )
-    }
-
-    /// A random rigid transform: rotation uniform-ish, translation up to a metre.
-    fn rigid(&mut self) -> Pose {
-        let axis = self.vector(1.0);
-        let angle = self.uniform() * std::f64::consts::PI;
-        Pose::from_parts(
-            na::Translation3::from(self.vector(500.0)),
-            na::UnitQuaternion::from_scaled_axis(axis.normalize() * angle),
-        )
-    }
+/// A random rigid transform: rotation about a random axis by up to π, translation up to ~a metre.
+fn rigid(noise: &mut Gaussian) -> Pose {
+    let axis = noise.vector(1.0);
+    let angle = (noise.next().abs() * 1.5).min(std::f64::consts::PI);
+    Pose::from_parts(
+        na::Translation3::from(noise.vector(500.0)),
+        na::UnitQuaternion::from_scaled_axis(axis.normalize() * angle),
+    )
 }
 
 /// A frame with the given relative pose, the environment where the original one was.
@@ -76,7 +50,7 @@ fn repeated(
     degrees: f64,
     seed: u64,
 ) {
-    let mut noise = Noise(seed);
+    let mut noise = Gaussian::new(seed);
     let original = std::mem::take(&mut scene.demonstration.frames);
     for (s, f) in original.iter().enumerate() {
         for j in 0..repeats {
@@ -147,7 +121,7 @@ fn repeated_noisy_scenes_give_the_same_statements() {
 fn a_moved_world_gives_the_same_statements() {
     for seed in [11, 12] {
         let mut scene = recording();
-        let transform = Noise(seed).rigid();
+        let transform = rigid(&mut Gaussian::new(seed));
         moved_world(&mut scene, &transform);
         check(&mut scene, 1);
     }
@@ -157,6 +131,6 @@ fn a_moved_world_gives_the_same_statements() {
 fn a_moved_world_with_repeated_noisy_scenes_gives_the_same_statements() {
     let mut scene = recording();
     repeated(&mut scene, 3, PERIOD, 0.3, 0.3, 21);
-    moved_world(&mut scene, &Noise(22).rigid());
+    moved_world(&mut scene, &rigid(&mut Gaussian::new(22)));
     check(&mut scene, 3);
 }

@@ -8,7 +8,6 @@ use serde_json::json;
 
 use crate::analysis::{FrameAnalysis, Scene};
 use crate::contact::{Contact, SingularKind};
-use crate::dof::DofIndices;
 use crate::geom::Pose;
 
 pub fn run(
@@ -28,48 +27,14 @@ pub fn run(
 }
 
 fn json_report(frame: usize, analysis: &FrameAnalysis) -> String {
-    let contacts: Vec<_> = analysis
-        .contacts
-        .contacts
-        .iter()
-        .map(|c| {
-            json!({
-                "kind": c.kind,
-                "held_feature": c.held_feature,
-                "env_feature": c.env_feature,
-                "point": c.point.coords.as_slice(),
-                "normal": c.normal.as_slice(),
-                "gap": c.gap,
-                "group": c.group,
-            })
-        })
-        .collect();
     let report = json!({
         "frame": frame,
-        "contacts": contacts,
-        "indices": indices_json(&analysis.indices),
-        "corrected_pose": pose_json(&analysis.corrected),
-        "observed_pose": pose_json(&analysis.observed),
+        "contacts": crate::json::contacts(&analysis.contacts, None),
+        "indices": crate::json::indices(&analysis.indices),
+        "corrected_pose": crate::json::pose(&analysis.corrected),
+        "observed_pose": crate::json::pose(&analysis.observed),
     });
     format!("{report:#}\n")
-}
-
-pub(crate) fn indices_json(indices: &DofIndices) -> serde_json::Value {
-    let triple = |t: &crate::dof::Triple| [t.maintaining, t.detaching, t.constraining];
-    json!({
-        "t": triple(&indices.translation),
-        "r": triple(&indices.rotation),
-        "restricted": indices.restricted,
-        "singular": indices.singular,
-    })
-}
-
-fn pose_json(pose: &Pose) -> serde_json::Value {
-    let q = pose.rotation.quaternion();
-    json!({
-        "position": pose.translation.vector.as_slice(),
-        "quaternion": [q.i, q.j, q.k, q.w],
-    })
 }
 
 fn readable_report(scene: &Scene, frame: usize, analysis: &FrameAnalysis) -> String {

@@ -355,46 +355,6 @@ fn half_diagonal(shape: &crate::geom::Polyhedron) -> f64 {
     }
 }
 
-/// Rounds to a millionth of a scene unit, so that reports do not show solver noise.
-fn rounded(x: f64) -> f64 {
-    let r = (x * 1e6).round() / 1e6;
-    if r == 0.0 {
-        0.0
-    } else {
-        r
-    }
-}
-
-fn contacts_json(set: &ContactSet) -> Value {
-    let round3 = |v: &[f64]| v.iter().map(|&x| rounded(x)).collect::<Vec<f64>>();
-    Value::Array(
-        set.contacts
-            .iter()
-            .map(|c| {
-                json!({
-                    "kind": c.kind,
-                    "held_feature": c.held_feature,
-                    "env_feature": c.env_feature,
-                    "point": round3(c.point.coords.as_slice()),
-                    "normal": round3(c.normal.as_slice()),
-                    "gap": rounded(c.gap),
-                    "group": c.group,
-                })
-            })
-            .collect(),
-    )
-}
-
-fn indices_json(indices: &DofIndices) -> Value {
-    let triple = |t: &crate::dof::Triple| [t.maintaining, t.detaching, t.constraining];
-    json!({
-        "t": triple(&indices.translation),
-        "r": triple(&indices.rotation),
-        "restricted": indices.restricted,
-        "singular": indices.singular,
-    })
-}
-
 impl Recognition {
     /// The statements in order.
     pub fn statements(&self) -> Vec<Statement> {
@@ -411,8 +371,8 @@ impl Recognition {
                     "id": s.id,
                     "frames": s.frames,
                     "inserted": s.inserted,
-                    "contacts": contacts_json(&s.contacts),
-                    "indices": indices_json(&s.indices),
+                    "contacts": crate::json::contacts(&s.contacts, Some(6)),
+                    "indices": crate::json::indices(&s.indices),
                 })
             })
             .collect();
