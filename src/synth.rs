@@ -48,6 +48,7 @@ impl Noise {
 }
 
 /// The names of the shipped examples, for `synthetic`.
+/// (`square-peg` is generated too, but does not compile to a checked program yet.)
 pub const EXAMPLES: [&str; 2] = ["t-slot", "box-corner"];
 
 /// The shipped example called `name`.
@@ -55,6 +56,7 @@ pub fn synthetic(name: &str) -> Option<Synthetic> {
     match name {
         "t-slot" => Some(t_slot()),
         "box-corner" => Some(box_corner()),
+        "square-peg" => Some(square_peg()),
         _ => None,
     }
 }
@@ -112,6 +114,70 @@ pub fn box_corner() -> Synthetic {
             (Pose::translation(40.0, 45.0, 0.0), 15),
             (Pose::translation(40.0, 45.0, 0.0), 5),
         ]),
+        period: 0.1,
+        tolerance: 3.0,
+    }
+}
+
+/// Work in progress: the recognizer does not yet compile this task to a program `apo check`
+/// accepts (its statements from the rim onwards break their contracts), so it is not shipped.
+///
+/// A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide: tilted 20°, its
+/// lowest edge set down on the block, slid to the hole's rim and over it, dropped against the
+/// far wall, turned upright about that edge and pushed down to the bottom.
+pub fn square_peg() -> Synthetic {
+    let tilt = -20f64.to_radians();
+    let (c, s) = (tilt.cos(), tilt.sin());
+    let tilted = |x: f64, z: f64| {
+        Pose::from_parts(
+            na::Translation3::new(x, 0.0, z),
+            na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), tilt),
+        )
+    };
+    // The lowest edge (peg frame x = -10, z = 0) sits at (-10 c, 10 s) from the peg's origin.
+    let (edge_x, edge_z) = (-10.0 * c, 10.0 * s);
+    let resting = |x: f64, z: f64| tilted(x - edge_x, z - edge_z);
+    // On the rim edge (x = 10, z = 0) with the rim at x* along the peg's bottom face.
+    let on_rim = |along: f64| tilted(10.0 - along * c, along * s);
+    let mut frames = vec![
+        (resting(40.0, 20.0), 0),
+        (resting(25.0, 0.0), 10),
+        (resting(10.0, 0.0), 10),
+        (on_rim(5.0), 8),
+    ];
+    // Dropped down-left, away from the rim, until the lowest edge meets the far wall.
+    let pivot = (-10.0, -6.0);
+    frames.push((resting(pivot.0, pivot.1), 6));
+    // Turned upright about that edge, which stays on the wall.
+    let turns = 10;
+    for k in 1..=turns {
+        let angle = tilt * (1.0 - k as f64 / turns as f64);
+        let (c, s) = (angle.cos(), angle.sin());
+        frames.push((
+            Pose::from_parts(
+                na::Translation3::new(pivot.0 + 10.0 * c, 0.0, pivot.1 - 10.0 * s),
+                na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
+            ),
+            1,
+        ));
+    }
+    frames.push((Pose::translation(0.0, 0.0, -20.0), 12));
+    frames.push((Pose::translation(0.0, 0.0, -20.0), 5));
+    let w = [-40.0, -10.0, 10.0, 40.0];
+    Synthetic {
+        name: "square-peg",
+        description:
+            "A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide: \
+                      tilted 20 degrees, its lowest edge set down on the block, slid over the \
+                      hole's rim, dropped against the far wall, turned upright about that edge \
+                      and pushed down to the bottom.",
+        held_name: "peg",
+        environment_name: "block",
+        held: shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]),
+        environment: shapes::rectilinear(&w, &w, &[-30.0, -20.0, 0.0], |i, j, k| {
+            k == 0 || !(i == 1 && j == 1)
+        }),
+        truth: keyframes(&frames),
         period: 0.1,
         tolerance: 3.0,
     }
