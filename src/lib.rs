@@ -13,10 +13,12 @@
 //! only the `apo` binary renders them.
 
 pub mod analysis;
+pub mod arm;
 pub mod check;
 pub mod cli;
 pub mod contact;
 pub mod dof;
+pub mod exec;
 pub mod geom;
 pub mod lang;
 pub mod observe;

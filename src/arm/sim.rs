@@ -1,0 +1,454 @@
+//! The simulated arm (DESIGN §7): quasi-static and deterministic.
+//!
+//! The hand holds the object through a 6-D spring (a compliant wrist) of stiffness
+//! `K = diag(k_t, k_t, k_t, k_r, k_r, k_r)`, by default `k_t` = 2 N/mm and `k_r` = 2 N·m/rad,
+//! acting between the hand frame and the held object's frame (the grasp is the object's origin).
+//! Each tick (1 ms by default):
+//! 1. the hand moves by the commanded twist: velocity axes integrate their set-point, force axes
+//!    follow an admittance law `v = gain · (F − push)` (capped at `max_force_speed`), where
+//!    `push` is the spring force along the axis, so that the spring force tracks the set-point;
+//! 2. the object takes the twist `u` (of its origin) minimising the spring energy
+//!    `½ (u − Δ)ᵀ K (u − Δ)` (`Δ` the hand's offset from the object) subject to linearised
+//!    non-penetration `gap_i + a_i · u ≥ −ε` of every contact candidate within `contact_range`
+//!    (rows `a = (n, (p − o) × n)`; for a singular group the alternative that would separate
+//!    most); when the unconstrained `u = Δ` satisfies them the QP is skipped, otherwise it is
+//!    solved with clarabel;
+//! 3. the measured wrench is the contact wrench on the object, `−K (hand − object)`: in
+//!    quasi-static equilibrium the sum of the contact forces, minus the spring force.
+//!
+//! `ε` (`penetration_allowance`, 0.05 mm by default) is the simulator's clearance: the real
+//! recording's slot has zero clearance, where exact linearised contacts on both walls would make
+//! the QP infeasible at the first rounding error. Contacts therefore rest up to ε inside.
+//! Approach speeds are at most tens of mm/s, i.e. hundredths of a millimetre per tick against a
+//! candidate range of millimetres, so a contact cannot be tunnelled through.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::NonnegativeConeT,
+};
+
+use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
+use crate::contact::{self, ContactSettings};
+use crate::geom::{na, Polyhedron, Pose, Vector};
+
+/// Rotations enter the QP as `L · ω` so that both blocks of the twist are in millimetres.
+const ROTATION_SCALE: f64 = 50.0;
+
+/// The simulator's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSettings {
+    /// Seconds per tick.
+    pub period: f64,
+    /// N/mm.
+    pub translational_stiffness: f64,
+    /// N·m/rad.
+    pub rotational_stiffness: f64,
+    /// mm: feature pairs closer than this are contact candidates.
+    pub contact_range: f64,
+    /// mm: how far a contact may rest inside the surface (the simulator's clearance).
+    pub penetration_allowance: f64,
+    /// mm/(N·s) (and rad/(N·m·s) for torque axes): the admittance of force-controlled axes.
+    pub force_gain: f64,
+    /// mm/s: the fastest a force-controlled axis moves the hand.
+    pub max_force_speed: f64,
+    /// rad/s: the fastest a torque-controlled axis turns the hand.
+    pub max_torque_speed: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> SimSettings {
+        SimSettings {
+            period: 1e-3,
+            translational_stiffness: 2.0,
+            rotational_stiffness: 2.0,
+            contact_range: 3.0,
+            penetration_allowance: 0.05,
+            force_gain: 50.0,
+            max_force_speed: 20.0,
+            max_torque_speed: 0.5,
+        }
+    }
+}
+
+/// One linearised non-penetration constraint `gap + a · u ≥ −ε` (u with rotation scaled).
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    a: [f64; 6],
+    gap: f64,
+}
+
+/// The simulated arm holding the object against a fixed environment.
+#[derive(Debug, Clone)]
+pub struct SimArm {
+    held: Polyhedron,
+    environment: Polyhedron,
+    settings: SimSettings,
+    detection: ContactSettings,
+    hand: Pose,
+    object: Pose,
+    time: f64,
+    contacts: usize,
+    stopped: bool,
+    rows: Vec<Row>,
+}
+
+impl SimArm {
+    /// An arm holding `held` (its frame at the grasp) at `start`, spring at rest.
+    pub fn new(
+        held: Polyhedron,
+        environment: Polyhedron,
+        start: Pose,
+        settings: SimSettings,
+    ) -> SimArm {
+        let detection = ContactSettings {
+            tolerance: settings.contact_range,
+            boundary_tolerance: settings.penetration_allowance.max(1e-3),
+            angle_tolerance: 3f64.to_radians(),
+        };
+        SimArm {
+            held,
+            environment,
+            settings,
+            detection,
+            hand: start,
+            object: start,
+            time: 0.0,
+            contacts: 0,
+            stopped: false,
+            rows: Vec::new(),
+        }
+    }
+
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// The commanded hand pose.
+    pub fn hand(&self) -> Pose {
+        self.hand
+    }
+
+    /// The held object's pose.
+    pub fn object(&self) -> Pose {
+        self.object
+    }
+
+    /// The hand's offset from the object at the object's origin: (translation mm, rotation rad).
+    fn deviation(&self) -> (Vector, Vector) {
+        let translation = self.hand.translation.vector - self.object.translation.vector;
+        let rotation = (self.hand.rotation * self.object.rotation.inverse()).scaled_axis();
+        (translation, rotation)
+    }
+
+    fn wrench(&self) -> Wrench {
+        let (translation, rotation) = self.deviation();
+        Wrench {
+            force: -translation * self.settings.translational_stiffness,
+            torque: -rotation * self.settings.rotational_stiffness,
+        }
+    }
+
+    fn measurement(&self) -> Measurement {
+        Measurement {
+            time: self.time,
+            pose: self.object,
+            wrench: self.wrench(),
+            contacts: Some(self.contacts),
+        }
+    }
+
+    /// Moves the hand by one period of `command`.
+    fn move_hand(&mut self, command: &HybridCommand) {
+        let dt = self.settings.period;
+        let (translation, rotation) = self.deviation();
+        // The spring force (torque) on the object: how hard it pushes along (about) an axis.
+        let spring_force = translation * self.settings.translational_stiffness;
+        let spring_torque = rotation * self.settings.rotational_stiffness;
+        let gain = self.settings.force_gain;
+        let mut v = Vector::zeros();
+        let mut omega = Vector::zeros();
+        for i in 0..3 {
+            let axis: Vector = command.linear_axes.column(i).into_owned();
+            let speed = match command.linear[i] {
+                Setpoint::Velocity(speed) => speed,
+                Setpoint::Force(force) => (gain * (force - spring_force.dot(&axis))).clamp(
+                    -self.settings.max_force_speed,
+                    self.settings.max_force_speed,
+                ),
+            };
+            v += axis * speed;
+            let axis: Vector = command.angular_axes.column(i).into_owned();
+            let rate = match command.angular[i] {
+                Setpoint::Velocity(rate) => rate,
+                Setpoint::Force(torque) => (gain * (torque - spring_torque.dot(&axis))).clamp(
+                    -self.settings.max_torque_speed,
+                    self.settings.max_torque_speed,
+                ),
+            };
+            omega += axis * rate;
+        }
+        let centre = command.origin.coords;
+        let step = Pose::from_parts(
+            na::Translation3::from(centre + v * dt),
+            na::UnitQuaternion::from_scaled_axis(omega * dt),
+        ) * Pose::translation(-centre.x, -centre.y, -centre.z);
+        self.hand = step * self.hand;
+    }
+
+    /// The linearised contact constraints at the object's pose.
+    fn constraints(&mut self) {
+        self.rows.clear();
+        let set = contact::detect(&self.held, &self.environment, &self.object, &self.detection);
+        let origin = self.object.translation.vector;
+        let row = |c: &contact::Contact| {
+            let n = c.normal.into_inner();
+            let moment = (c.point.coords - origin).cross(&n) / ROTATION_SCALE;
+            Row {
+                a: [n.x, n.y, n.z, moment.x, moment.y, moment.z],
+                gap: c.gap,
+            }
+        };
+        let (free_t, free_r) = self.deviation();
+        let free = [
+            free_t.x,
+            free_t.y,
+            free_t.z,
+            free_r.x * ROTATION_SCALE,
+            free_r.y * ROTATION_SCALE,
+            free_r.z * ROTATION_SCALE,
+        ];
+        let predicted = |r: &Row| r.gap + dot6(&r.a, &free);
+        self.rows.extend(set.regular().map(row));
+        for g in 0..set.groups.len() {
+            // A singular contact is a disjunction: it holds when any alternative does, so the
+            // one that would separate most is the binding one.
+            let best = set
+                .alternatives(g)
+                .map(row)
+                .max_by(|a, b| predicted(a).total_cmp(&predicted(b)));
+            self.rows.extend(best);
+        }
+    }
+
+    /// The object's twist (origin velocity, scaled rotation) for this tick.
+    fn solve(&self) -> Result<[f64; 6], ArmError> {
+        let (free_t, free_r) = self.deviation();
+        let free = [
+            free_t.x,
+            free_t.y,
+            free_t.z,
+            free_r.x * ROTATION_SCALE,
+            free_r.y * ROTATION_SCALE,
+            free_r.z * ROTATION_SCALE,
+        ];
+        let epsilon = self.settings.penetration_allowance;
+        if self
+            .rows
+            .iter()
+            .all(|r| r.gap + dot6(&r.a, &free) >= -epsilon)
+        {
+            return Ok(free);
+        }
+        let kt = self.settings.translational_stiffness;
+        // N·m/rad → N·mm per (scaled) mm.
+        let kr = self.settings.rotational_stiffness * 1e3 / (ROTATION_SCALE * ROTATION_SCALE);
+        let stiffness = [kt, kt, kt, kr, kr, kr];
+        let p = CscMatrix::new(
+            6,
+            6,
+            (0..=6).collect(),
+            (0..6).collect(),
+            stiffness.to_vec(),
+        );
+        let q: Vec<f64> = (0..6).map(|i| -stiffness[i] * free[i]).collect();
+        let m = self.rows.len();
+        let mut colptr = Vec::with_capacity(7);
+        let mut rowval = Vec::with_capacity(6 * m);
+        let mut nzval = Vec::with_capacity(6 * m);
+        colptr.push(0);
+        for j in 0..6 {
+            for (i, r) in self.rows.iter().enumerate() {
+                if r.a[j] != 0.0 {
+                    rowval.push(i);
+                    nzval.push(-r.a[j]);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        let a = CscMatrix::new(m, 6, colptr, rowval, nzval);
+        let b: Vec<f64> = self.rows.iter().map(|r| r.gap + epsilon).collect();
+        let cones = [NonnegativeConeT(m)];
+        let settings = DefaultSettings {
+            verbose: false,
+            ..DefaultSettings::default()
+        };
+        let mut solver =
+            DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| ArmError::Solver {
+                status: format!("setup failed: {e}"),
+            })?;
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                let x = &solver.solution.x;
+                Ok([x[0], x[1], x[2], x[3], x[4], x[5]])
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                Err(ArmError::Solver {
+                    status: format!(
+                        "{:?}: the {m} contact constraints leave the object no pose (it is wedged deeper than the allowance)",
+                        solver.solution.status
+                    ),
+                })
+            }
+            other => Err(ArmError::Solver {
+                status: format!("{other:?}"),
+            }),
+        }
+    }
+
+    /// One tick: hand, then object, then the contact count.
+    fn tick(&mut self, command: &HybridCommand) -> Result<(), ArmError> {
+        self.move_hand(command);
+        self.constraints();
+        let u = self.solve()?;
+        let translation = Vector::new(u[0], u[1], u[2]);
+        let rotation = Vector::new(u[3], u[4], u[5]) / ROTATION_SCALE;
+        self.object = Pose::from_parts(
+            na::Translation3::from(self.object.translation.vector + translation),
+            na::UnitQuaternion::from_scaled_axis(rotation) * self.object.rotation,
+        );
+        let touching = self.settings.penetration_allowance + 0.02;
+        self.contacts = self
+            .rows
+            .iter()
+            .filter(|r| r.gap + dot6(&r.a, &u) <= touching)
+            .count();
+        self.time += self.settings.period;
+        Ok(())
+    }
+}
+
+fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Arm for SimArm {
+    fn period(&self) -> f64 {
+        self.settings.period
+    }
+
+    fn measure(&mut self) -> Result<Measurement, ArmError> {
+        Ok(self.measurement())
+    }
+
+    fn command(&mut self, command: &HybridCommand) -> Result<Measurement, ArmError> {
+        self.stopped = false;
+        self.tick(command)?;
+        Ok(self.measurement())
+    }
+
+    fn stop(&mut self) -> Result<(), ArmError> {
+        self.stopped = true;
+        Ok(())
+    }
+
+    fn is_stopped(&self) -> bool {
+        self.stopped
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::shapes;
+
+    fn box_over_floor(height: f64) -> SimArm {
+        let held = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 10.0]))
+            .expect("box");
+        let floor = Polyhedron::from_mesh(&shapes::cuboid(
+            [-100.0, -100.0, -10.0],
+            [100.0, 100.0, 0.0],
+        ))
+        .expect("floor");
+        SimArm::new(
+            held,
+            floor,
+            Pose::translation(0.0, 0.0, height),
+            SimSettings::default(),
+        )
+    }
+
+    fn along(axis: Vector, setpoint: Setpoint) -> HybridCommand {
+        let x = na::Unit::new_normalize(axis);
+        let other = if x.x.abs() < 0.9 {
+            Vector::x()
+        } else {
+            Vector::y()
+        };
+        let y = x.cross(&other).normalize();
+        let z = x.cross(&y);
+        HybridCommand {
+            linear_axes: na::Matrix3::from_columns(&[x.into_inner(), y, z]),
+            linear: [setpoint, Setpoint::Velocity(0.0), Setpoint::Velocity(0.0)],
+            ..HybridCommand::hold()
+        }
+    }
+
+    #[test]
+    fn free_motion_follows_the_hand() {
+        let mut arm = box_over_floor(50.0);
+        let command = along(Vector::new(1.0, 2.0, 0.0), Setpoint::Velocity(10.0));
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..1000 {
+            last = arm.command(&command).expect("tick");
+        }
+        let expected = Vector::new(1.0, 2.0, 0.0).normalize() * 10.0;
+        let moved = last.pose.translation.vector - Vector::new(0.0, 0.0, 50.0);
+        assert!((moved - expected).norm() < 1e-9, "moved {moved}");
+        assert!(last.wrench.force.norm() < 1e-9);
+        assert_eq!(last.contacts, Some(0));
+        assert!((arm.hand().translation.vector - arm.object().translation.vector).norm() < 1e-12);
+    }
+
+    #[test]
+    fn pushing_on_a_table_stops_at_the_table_with_the_push_as_force() {
+        let mut arm = box_over_floor(2.0);
+        let down = Vector::new(0.0, 0.0, -1.0);
+        let command = along(down, Setpoint::Force(5.0));
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..2000 {
+            last = arm.command(&command).expect("tick");
+        }
+        let z = last.pose.translation.z;
+        let allowance = arm.settings().penetration_allowance;
+        assert!(
+            z <= 1e-6 && z >= -allowance - 1e-6,
+            "the box rests on the table: z = {z}"
+        );
+        // The contact force on the box is the push, upwards.
+        let force = last.wrench.force;
+        assert!((force.z - 5.0).abs() < 1e-3, "force {force}");
+        assert!(force.xy().norm() < 1e-6);
+        assert!(last.wrench.torque.norm() < 1e-6);
+        assert_eq!(last.contacts, Some(4));
+        // The hand went on below the box to load the spring: 5 N / 2 N/mm = 2.5 mm.
+        assert!((arm.hand().translation.z - (z - 2.5)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_velocity_push_into_the_table_loads_the_spring() {
+        let mut arm = box_over_floor(1.0);
+        let command = along(Vector::new(0.0, 0.0, -1.0), Setpoint::Velocity(10.0));
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..300 {
+            last = arm.command(&command).expect("tick");
+        }
+        // 3 mm of hand travel, 1 mm to the table: 2 mm of spring, 4 N.
+        assert!(
+            (last.wrench.force.z - 4.0).abs() < 0.15,
+            "{}",
+            last.wrench.force
+        );
+        assert!(last.pose.translation.z > -0.06);
+    }
+}
