@@ -3,6 +3,7 @@
 
 mod analyze;
 mod example;
+mod run;
 mod skill;
 
 use std::path::PathBuf;
@@ -57,6 +58,26 @@ pub enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Run a program's task on an arm (the simulator) and report each statement's outcome.
+    Run {
+        /// The program file (`*.skill`).
+        program: PathBuf,
+        /// The task to run (default: the first).
+        #[arg(long)]
+        task: Option<String>,
+        #[command(flatten)]
+        common: RunArgs,
+    },
+    /// Replay a demonstration open-loop under position control (the baseline for `run`).
+    Replay {
+        /// A scene file (.toml) or an APO pose list (.list).
+        demo: PathBuf,
+        /// The contact force (N) at which the replay fails.
+        #[arg(long, default_value_t = 30.0)]
+        guard: f64,
+        #[command(flatten)]
+        common: RunArgs,
+    },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
         /// The program file (`*.skill`).
@@ -66,6 +87,42 @@ pub enum Command {
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
+}
+
+/// Options shared by `run` and `replay`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The arm: `sim`.
+    #[arg(long, default_value = "sim")]
+    arm: String,
+    /// Write the per-period trace (CSV) here.
+    #[arg(long)]
+    trace: Option<PathBuf>,
+    /// Displace the start pose by a random offset within `POSITION,ANGLE`, e.g. `2mm,2deg`.
+    #[arg(long)]
+    perturb: Option<String>,
+    /// Seed of the perturbation.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+    #[arg(long, allow_hyphen_values = true)]
+    tolerance: Option<f64>,
+}
+
+impl RunArgs {
+    fn common(&self) -> run::Common<'_> {
+        run::Common {
+            arm: &self.arm,
+            trace: self.trace.as_deref(),
+            perturb: self.perturb.as_deref(),
+            seed: self.seed,
+            json: self.json,
+            tolerance: self.tolerance,
+        }
+    }
 }
 
 /// What a command prints and its exit status.
@@ -113,5 +170,15 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
         } => Output::success(example::run(&name, &dir, &noise, seed)?),
         Command::Fmt { program, check } => skill::fmt(&program, check),
         Command::Check { program, tolerance } => skill::check(&program, tolerance),
+        Command::Run {
+            program,
+            task,
+            common,
+        } => run::run(&program, task.as_deref(), &common.common())?,
+        Command::Replay {
+            demo,
+            guard,
+            common,
+        } => run::replay(&demo, guard, &common.common())?,
     })
 }

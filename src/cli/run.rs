@@ -1,0 +1,197 @@
+//! `apo run PROGRAM` and `apo replay DEMO`: execute on an arm (the simulator) and report.
+
+use std::path::Path;
+
+use super::Output;
+use crate::arm::sim::{SimArm, SimSettings};
+use crate::exec::{self, replay, LoadedProgram, Perturbation, RunOptions, RunReport};
+use crate::lang::Report;
+
+/// Which arm to run on.
+fn check_arm(arm: &str) -> Result<(), Output> {
+    if arm == "sim" {
+        Ok(())
+    } else {
+        Err(Output {
+            stdout: String::new(),
+            stderr: format!(
+                "error: unknown arm `{arm}`\n  help: the available arm is `sim` (the remote backend is not built yet)\n"
+            ),
+            status: 2,
+        })
+    }
+}
+
+/// Parses `2mm,2deg` (also `2 mm, 2 deg`, `0.002m,0.03rad`) into (mm, rad).
+pub fn parse_perturbation(text: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [position, angle] = parts.as_slice() else {
+        return Err(format!("`{text}` is not `POSITION,ANGLE`, e.g. `2mm,2deg`"));
+    };
+    let split = |s: &str| {
+        let end = s
+            .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == '+' || c == 'e'))
+            .unwrap_or(s.len());
+        let (number, unit) = s.split_at(end);
+        number
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .map(|x| (x, unit.trim().to_string()))
+            .ok_or_else(|| format!("`{s}` is not a non-negative number with a unit"))
+    };
+    let (p, p_unit) = split(position)?;
+    let (a, a_unit) = split(angle)?;
+    let millimetres = match p_unit.as_str() {
+        "mm" => p,
+        "m" => p * 1e3,
+        other => return Err(format!("`{other}` is not a length unit (mm or m)")),
+    };
+    let radians = match a_unit.as_str() {
+        "deg" => a.to_radians(),
+        "rad" => a,
+        other => return Err(format!("`{other}` is not an angle unit (deg or rad)")),
+    };
+    Ok((millimetres, radians))
+}
+
+fn perturbation(perturb: Option<&str>, seed: u64) -> Result<Perturbation, Output> {
+    match perturb {
+        None => Ok(Perturbation::NONE),
+        Some(text) => parse_perturbation(text)
+            .map(|(mm, rad)| Perturbation::random(mm, rad, seed))
+            .map_err(|reason| Output {
+                stdout: String::new(),
+                stderr: format!("error: bad --perturb: {reason}\n  help: write e.g. `--perturb 2mm,2deg`\n"),
+                status: 2,
+            }),
+    }
+}
+
+fn write_trace(path: Option<&Path>, rows: &[exec::TraceRow]) -> Result<(), Output> {
+    let Some(path) = path else { return Ok(()) };
+    std::fs::write(path, exec::trace_csv(rows)).map_err(|error| {
+        Output::failure(format!(
+            "error: cannot write the trace {}: {error}\n  help: check that the directory exists and is writable\n",
+            path.display()
+        ))
+    })
+}
+
+fn summary(report: &RunReport) -> String {
+    let mut out = String::new();
+    for (i, s) in report.statements.iter().enumerate() {
+        out.push_str(&format!(
+            "{:>2} {:<16} {:<9} {:>7.3} s  max {:>6.2} N{}{}\n",
+            i + 1,
+            s.statement,
+            format!("{:?}", s.outcome).to_lowercase(),
+            s.time,
+            s.max_force,
+            s.target
+                .as_ref()
+                .map_or(String::new(), |t| format!("  -> {t}")),
+            s.recovery
+                .as_ref()
+                .map_or(String::new(), |r| format!("  ({r})")),
+        ));
+    }
+    out.push_str(&format!(
+        "{} in {:.3} s, final state `{}`\n",
+        if report.success { "success" } else { "FAILED" },
+        report.duration,
+        report.final_state
+    ));
+    out
+}
+
+/// Options shared by `run` and `replay`.
+pub struct Common<'a> {
+    pub arm: &'a str,
+    pub trace: Option<&'a Path>,
+    pub perturb: Option<&'a str>,
+    pub seed: u64,
+    pub json: bool,
+    pub tolerance: Option<f64>,
+}
+
+fn render_output(report: &RunReport, common: &Common, extra_stderr: String) -> Output {
+    if let Err(output) = write_trace(common.trace, &report.trace) {
+        return output;
+    }
+    let stdout = if common.json {
+        format!("{}\n", report.to_json())
+    } else {
+        summary(report)
+    };
+    let mut stderr = extra_stderr;
+    if let Some(problem) = &report.failure {
+        stderr.push_str(
+            &Report {
+                problems: vec![problem.clone()],
+            }
+            .render(),
+        );
+    }
+    Output {
+        stdout,
+        stderr,
+        status: u8::from(!report.success),
+    }
+}
+
+/// `apo run PROGRAM …`.
+pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Result<Output> {
+    if let Err(output) = check_arm(common.arm) {
+        return Ok(output);
+    }
+    let offset = match perturbation(common.perturb, common.seed) {
+        Ok(offset) => offset,
+        Err(output) => return Ok(output),
+    };
+    let mut loaded = match LoadedProgram::load(program, common.tolerance) {
+        Ok(loaded) => loaded,
+        Err(exec::ExecError::Check { report, .. }) => return Ok(Output::failure(report.render())),
+        Err(error) => return Err(error.into()),
+    };
+    let start = offset.apply(&loaded.start_pose(loaded.task(task)?)?);
+    let mut arm = SimArm::new(
+        loaded.geometry.held.clone(),
+        loaded.geometry.environment.clone(),
+        start,
+        SimSettings::default(),
+    );
+    let options = RunOptions {
+        task: task.map(str::to_string),
+        trace: common.trace.is_some(),
+        ..RunOptions::default()
+    };
+    let report = exec::run(&mut loaded, &mut arm, &options)?;
+    let warnings = if loaded.warnings.is_empty() {
+        String::new()
+    } else {
+        loaded.warnings.render()
+    };
+    Ok(render_output(&report, common, warnings))
+}
+
+/// `apo replay DEMO …`.
+pub fn replay(demo: &Path, guard: f64, common: &Common) -> miette::Result<Output> {
+    if let Err(output) = check_arm(common.arm) {
+        return Ok(output);
+    }
+    let offset = match perturbation(common.perturb, common.seed) {
+        Ok(offset) => offset,
+        Err(output) => return Ok(output),
+    };
+    let mut demonstration = replay::Replay::load(demo, common.tolerance)?;
+    let options = replay::ReplayOptions {
+        guard,
+        offset,
+        trace: common.trace.is_some(),
+        ..replay::ReplayOptions::default()
+    };
+    let report = demonstration.run_sim(&options, SimSettings::default())?;
+    Ok(render_output(&report, common, String::new()))
+}
