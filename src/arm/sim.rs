@@ -16,9 +16,11 @@
 //! 3. the measured wrench is the contact wrench on the object, `−K (hand − object)`: in
 //!    quasi-static equilibrium the sum of the contact forces, minus the spring force.
 //!
-//! `ε` (`penetration_allowance`, 0.05 mm by default) is the simulator's clearance: the real
-//! recording's slot has zero clearance, where exact linearised contacts on both walls would make
-//! the QP infeasible at the first rounding error. Contacts therefore rest up to ε inside.
+//! The QP is first solved with `ε = 0`; only when that is infeasible is it solved again with
+//! `ε` = `penetration_allowance` (0.05 mm by default), the simulator's clearance: the slots of
+//! the real recording and of the t-slot example have zero clearance, where exact linearised
+//! contacts on both walls become infeasible at the first rounding error. (Letting every contact
+//! rest ε deep instead makes a sliding corner catch on the edge of a face at the same height.)
 //! Approach speeds are at most tens of mm/s, i.e. hundredths of a millimetre per tick against a
 //! candidate range of millimetres, so a contact cannot be tunnelled through.
 
@@ -230,8 +232,23 @@ impl SimArm {
         }
     }
 
-    /// The object's twist (origin velocity, scaled rotation) for this tick.
+    /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
+    /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
     fn solve(&self) -> Result<[f64; 6], ArmError> {
+        match self.solve_with(0.0)? {
+            Some(u) => Ok(u),
+            None => self
+                .solve_with(self.settings.penetration_allowance)?
+                .ok_or_else(|| ArmError::Solver {
+                    status: format!(
+                        "PrimalInfeasible: the {} contact constraints leave the object no pose (it is wedged deeper than the allowance)",
+                        self.rows.len()
+                    ),
+                }),
+        }
+    }
+
+    fn solve_with(&self, epsilon: f64) -> Result<Option<[f64; 6]>, ArmError> {
         let (free_t, free_r) = self.deviation();
         let free = [
             free_t.x,
@@ -241,13 +258,12 @@ impl SimArm {
             free_r.y * ROTATION_SCALE,
             free_r.z * ROTATION_SCALE,
         ];
-        let epsilon = self.settings.penetration_allowance;
         if self
             .rows
             .iter()
             .all(|r| r.gap + dot6(&r.a, &free) >= -epsilon)
         {
-            return Ok(free);
+            return Ok(Some(free));
         }
         let kt = self.settings.translational_stiffness;
         // N·m/rad → N·mm per (scaled) mm.
@@ -290,16 +306,9 @@ impl SimArm {
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 let x = &solver.solution.x;
-                Ok([x[0], x[1], x[2], x[3], x[4], x[5]])
+                Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]]))
             }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                Err(ArmError::Solver {
-                    status: format!(
-                        "{:?}: the {m} contact constraints leave the object no pose (it is wedged deeper than the allowance)",
-                        solver.solution.status
-                    ),
-                })
-            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
             other => Err(ArmError::Solver {
                 status: format!("{other:?}"),
             }),
@@ -420,7 +429,6 @@ mod tests {
             last = arm.command(&command).expect("tick");
         }
         let z = last.pose.translation.z;
-        let allowance = arm.settings().penetration_allowance;
         assert!(
             z <= 1e-6 && z >= -allowance - 1e-6,
             "the box rests on the table: z = {z}"

@@ -63,7 +63,9 @@ fn perturbation(perturb: Option<&str>, seed: u64) -> Result<Perturbation, Output
             .map(|(mm, rad)| Perturbation::random(mm, rad, seed))
             .map_err(|reason| Output {
                 stdout: String::new(),
-                stderr: format!("error: bad --perturb: {reason}\n  help: write e.g. `--perturb 2mm,2deg`\n"),
+                stderr: format!(
+                    "error: bad --perturb: {reason}\n  help: write e.g. `--perturb 2mm,2deg`\n"
+                ),
                 status: 2,
             }),
     }

@@ -295,18 +295,12 @@ pub(crate) fn bind_condition(
     Ok(match condition {
         Condition::Compare(comparison) => {
             let measure = match &comparison.measure {
-                ast::Measure::Force { along, .. } => Measure::Force(
-                    along
-                        .as_ref()
-                        .map(|d| unit_vector(d, env))
-                        .transpose()?,
-                ),
-                ast::Measure::Torque { about, .. } => Measure::Torque(
-                    about
-                        .as_ref()
-                        .map(|a| unit_vector(a, env))
-                        .transpose()?,
-                ),
+                ast::Measure::Force { along, .. } => {
+                    Measure::Force(along.as_ref().map(|d| unit_vector(d, env)).transpose()?)
+                }
+                ast::Measure::Torque { about, .. } => {
+                    Measure::Torque(about.as_ref().map(|a| unit_vector(a, env)).transpose()?)
+                }
                 ast::Measure::Contacts(_) => Measure::Contacts,
                 ast::Measure::Distance(_) => Measure::Distance,
                 ast::Measure::Angle(_) => Measure::Angle,
@@ -316,7 +310,12 @@ pub(crate) fn bind_condition(
         }
         Condition::Ref(name) => match env.get(&name.text) {
             Some(Value::Condition(c)) => c.clone(),
-            _ => return Err(internal(format!("`{}` is not a bound condition", name.text))),
+            _ => {
+                return Err(internal(format!(
+                    "`{}` is not a bound condition",
+                    name.text
+                )))
+            }
         },
         Condition::Not(inner, _) => Cond::Not(Box::new(bind_condition(inner, env)?)),
         Condition::And(all, _) => Cond::And(

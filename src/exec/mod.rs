@@ -351,8 +351,7 @@ impl TraceRow {
 
 /// Writes a trace as CSV (DESIGN §8).
 pub fn trace_csv(rows: &[TraceRow]) -> String {
-    let mut out =
-        String::from("time,x,y,z,qx,qy,qz,qw,fx,fy,fz,tx,ty,tz,statement,contacts\n");
+    let mut out = String::from("time,x,y,z,qx,qy,qz,qw,fx,fy,fz,tx,ty,tz,statement,contacts\n");
     for r in rows {
         let mut cells: Vec<String> = vec![format!("{:.3}", r.time)];
         cells.extend(r.pose.iter().map(|x| format!("{x:.6}")));
@@ -596,16 +595,25 @@ impl Interpreter<'_> {
                                 Outcome::Recovered,
                                 Some("guard recovery block".into()),
                             ))),
-                            other => Ok(Err(self.attempt_problem(other, statement, "after the guard's recovery block and one retry"))),
+                            other => Ok(Err(self.attempt_problem(
+                                other,
+                                statement,
+                                "after the guard's recovery block and one retry",
+                            ))),
                         }
                     }
                 }
             }
-            Attempt::Interrupted(interrupt) => {
-                Ok(Err(self.attempt_problem(Attempt::Interrupted(interrupt), statement, "")))
-            }
+            Attempt::Interrupted(interrupt) => Ok(Err(self.attempt_problem(
+                Attempt::Interrupted(interrupt),
+                statement,
+                "",
+            ))),
             Attempt::Mismatch(reached) => {
-                let target = statement.target().map(|t| t.text.clone()).unwrap_or_default();
+                let target = statement
+                    .target()
+                    .map(|t| t.text.clone())
+                    .unwrap_or_default();
                 let mut notes = Vec::new();
                 match self.separate(&reached, &target)? {
                     Some(Some(problem)) => return Ok(Err(problem)),
@@ -616,10 +624,19 @@ impl Interpreter<'_> {
                         Attempt::Mismatch(again) => {
                             notes.push(format!("the recovery twist removed the unintended contacts, but the retry reached {} again", again.describe()));
                         }
-                        other => return Ok(Err(self.attempt_problem(other, statement, "during the retry after contact recovery"))),
+                        other => {
+                            return Ok(Err(self.attempt_problem(
+                                other,
+                                statement,
+                                "during the retry after contact recovery",
+                            )))
+                        }
                     },
                     None => {
-                        let (_, unintended) = reached.split(&self.program.states[&target].signature, self.program.geometry.tolerance);
+                        let (_, unintended) = reached.split(
+                            &self.program.states[&target].signature,
+                            self.program.geometry.tolerance,
+                        );
                         notes.push(if unintended.is_empty() {
                             "no unintended contact to remove: an intended contact is missing".to_string()
                         } else {
@@ -632,9 +649,20 @@ impl Interpreter<'_> {
                         return Ok(Err(problem));
                     }
                     match self.attempt(statement, Mode::Recovering)? {
-                        Attempt::Done => return Ok(Ok((Outcome::Recovered, Some("on error block".into())))),
-                        Attempt::Mismatch(again) => notes.push(format!("after the `on error` block the retry reached {}", again.describe())),
-                        other => return Ok(Err(self.attempt_problem(other, statement, "during the retry after the `on error` block"))),
+                        Attempt::Done => {
+                            return Ok(Ok((Outcome::Recovered, Some("on error block".into()))))
+                        }
+                        Attempt::Mismatch(again) => notes.push(format!(
+                            "after the `on error` block the retry reached {}",
+                            again.describe()
+                        )),
+                        other => {
+                            return Ok(Err(self.attempt_problem(
+                                other,
+                                statement,
+                                "during the retry after the `on error` block",
+                            )))
+                        }
                     }
                 }
                 let expected = &self.program.states[&target].signature;
@@ -642,7 +670,14 @@ impl Interpreter<'_> {
                     codes::STATE,
                     format!("the statement did not reach `{target}`"),
                 )
-                .at(span, format!("reached {}; `{target}` is {}", reached.describe(), expected.describe()))
+                .at(
+                    span,
+                    format!(
+                        "reached {}; `{target}` is {}",
+                        reached.describe(),
+                        expected.describe()
+                    ),
+                )
                 .help(format!("{}; the arm is stopped", notes.join("; ")))))
             }
         }
@@ -660,7 +695,11 @@ impl Interpreter<'_> {
 
     fn attempt_problem(&self, attempt: Attempt, statement: &Statement, when: &str) -> Problem {
         let span = statement.span();
-        let when = if when.is_empty() { String::new() } else { format!(" {when}") };
+        let when = if when.is_empty() {
+            String::new()
+        } else {
+            format!(" {when}")
+        };
         match attempt {
             Attempt::Interrupted(Interrupt::Guard(g)) => {
                 let guard = &self.guards[g];
@@ -687,9 +726,12 @@ impl Interpreter<'_> {
             )
             .at(span, format!("reached {}", reached.describe()))
             .help("the arm is stopped"),
-            Attempt::Done => Problem::error(codes::STATE, "internal: a finished attempt reported as a failure")
-                .at(span, "here")
-                .help("please report this"),
+            Attempt::Done => Problem::error(
+                codes::STATE,
+                "internal: a finished attempt reported as a failure",
+            )
+            .at(span, "here")
+            .help("please report this"),
         }
     }
 
@@ -698,7 +740,13 @@ impl Interpreter<'_> {
         for statement in block {
             match self.attempt(statement, Mode::Recovering)? {
                 Attempt::Done => {}
-                other => return Ok(Some(self.attempt_problem(other, statement, "in a recovery block"))),
+                other => {
+                    return Ok(Some(self.attempt_problem(
+                        other,
+                        statement,
+                        "in a recovery block",
+                    )))
+                }
             }
         }
         Ok(None)
@@ -872,8 +920,12 @@ impl Interpreter<'_> {
             if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
                 return Ok(None);
             }
-            let linear_done = plan.linear_total.is_none_or(|total| travelled >= total - 1e-12);
-            let angular_done = plan.angular_total.is_none_or(|total| turned >= total - 1e-12);
+            let linear_done = plan
+                .linear_total
+                .is_none_or(|total| travelled >= total - 1e-12);
+            let angular_done = plan
+                .angular_total
+                .is_none_or(|total| turned >= total - 1e-12);
             let positional = plan.linear_total.is_some() || plan.angular_total.is_some();
             if positional && linear_done && angular_done {
                 return Ok(None);
@@ -903,7 +955,11 @@ fn basis(first: Vector, second: Option<Vector>) -> na::Matrix3<f64> {
         .map(|s| s - x * x.dot(&s))
         .and_then(|s| s.try_normalize(1e-9))
         .unwrap_or_else(|| {
-            let other = if x.x.abs() < 0.9 { Vector::x() } else { Vector::y() };
+            let other = if x.x.abs() < 0.9 {
+                Vector::x()
+            } else {
+                Vector::y()
+            };
             x.cross(&other).normalize()
         });
     na::Matrix3::from_columns(&[x, y, x.cross(&y)])

@@ -186,7 +186,11 @@ impl Replay {
         let duration = end.time - start_time;
         Ok(RunReport {
             success,
-            final_state: if success { "final".into() } else { "unknown".into() },
+            final_state: if success {
+                "final".into()
+            } else {
+                "unknown".into()
+            },
             statements: vec![StatementReport {
                 statement: "replay".into(),
                 outcome: if success {

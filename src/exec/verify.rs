@@ -112,7 +112,11 @@ impl StateSignature {
             "{} with {} contact{}{}{}",
             self.indices,
             self.contacts.contacts.len(),
-            if self.contacts.contacts.len() == 1 { "" } else { "s" },
+            if self.contacts.contacts.len() == 1 {
+                ""
+            } else {
+                "s"
+            },
             if planes.is_empty() { "" } else { " on " },
             planes.join(", ")
         )

@@ -1,0 +1,124 @@
+//! The interpreter on the simulated arm: shipped and test programs run to their outcome.
+
+use std::path::{Path, PathBuf};
+
+use apo::arm::sim::{SimArm, SimSettings};
+use apo::arm::Arm;
+use apo::exec::{self, replay, LoadedProgram, Outcome, Perturbation, RunOptions, RunReport};
+use apo::geom::Vector;
+
+fn program(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/exec_programs")
+        .join(name)
+}
+
+fn run(path: &Path, offset: Perturbation) -> (RunReport, SimArm) {
+    let mut loaded = LoadedProgram::load(path, None).expect("the program loads and checks");
+    let task = loaded.task(None).expect("a task").clone();
+    let start = offset.apply(&loaded.start_pose(&task).expect("start"));
+    let mut arm = SimArm::new(
+        loaded.geometry.held.clone(),
+        loaded.geometry.environment.clone(),
+        start,
+        SimSettings::default(),
+    );
+    let report = exec::run(&mut loaded, &mut arm, &RunOptions::default()).expect("runs");
+    (report, arm)
+}
+
+#[test]
+fn the_box_corner_program_reaches_the_corner() {
+    let (report, arm) = run(&program("box_corner.skill"), Perturbation::NONE);
+    assert!(report.success, "{:?}", report.failure);
+    assert_eq!(report.final_state, "in_corner");
+    let outcomes: Vec<Outcome> = report.statements.iter().map(|s| s.outcome).collect();
+    assert_eq!(outcomes, vec![Outcome::Reached; 3]);
+    // The box sits in the corner: x = 40, y = 45, z = 0 (within the wall's compliance).
+    let p = arm.object().translation.vector;
+    assert!((p - Vector::new(40.0, 45.0, 0.0)).norm() < 0.1, "{p}");
+    assert!(report.statements.iter().all(|s| s.max_force < 30.0));
+    // The trace has one row per period, statement indices in order.
+    assert_eq!(
+        report.trace.len(),
+        (report.duration / arm.period()).round() as usize
+    );
+    assert!(report
+        .trace
+        .windows(2)
+        .all(|w| w[0].statement <= w[1].statement));
+    let json = report.to_json();
+    assert_eq!(json["success"], true);
+    assert_eq!(json["statements"][2]["outcome"], "reached");
+}
+
+#[test]
+fn an_unexpected_wall_contact_is_detected_and_recovered_from() {
+    // The part is misplaced 1.5 mm towards the wall: the box lands 0.5 mm from it.
+    let offset = Perturbation {
+        translation: Vector::new(0.0, 1.5, 0.0),
+        rotation: Vector::zeros(),
+    };
+    let (report, arm) = run(&program("box_recover.skill"), offset);
+    assert!(report.success, "{:?}", report.failure);
+    assert_eq!(report.statements[0].outcome, Outcome::Recovered);
+    assert_eq!(
+        report.statements[0].recovery.as_deref(),
+        Some("contact recovery")
+    );
+    // It was slid off the wall along the floor, by more than the tolerance.
+    let p = arm.object().translation.vector;
+    assert!(p.y < 44.5 - 1.0 && p.z.abs() < 0.1, "{p}");
+    // Without the misplacement there is nothing to recover from.
+    let (clean, _) = run(&program("box_recover.skill"), Perturbation::NONE);
+    assert_eq!(clean.statements[0].outcome, Outcome::Reached);
+}
+
+#[test]
+fn a_missing_contact_cannot_be_recovered_and_the_arm_stops() {
+    let (report, arm) = run(&program("box_unreachable.skill"), Perturbation::NONE);
+    assert!(!report.success);
+    assert!(report.stopped && arm.is_stopped());
+    assert_eq!(report.statements[0].outcome, Outcome::Failed);
+    assert_eq!(report.final_state, "free");
+    let failure = report.failure.expect("a diagnostic");
+    assert_eq!(failure.code, exec::codes::STATE);
+    let rendered = apo::lang::Report {
+        problems: vec![failure],
+    }
+    .render();
+    assert!(
+        rendered.contains("did not reach `against_wall`"),
+        "{rendered}"
+    );
+    assert!(
+        rendered.contains("an intended contact is missing"),
+        "{rendered}"
+    );
+    assert!(
+        rendered.contains("box_unreachable.skill:11:3"),
+        "{rendered}"
+    );
+}
+
+#[test]
+fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/box-corner/scene.toml");
+    let mut demonstration = replay::Replay::load(&demo, None).expect("the demonstration loads");
+    let (mut program_successes, mut replay_successes) = (0, 0);
+    for seed in 0..20 {
+        let offset = Perturbation::random(2.0, 2f64.to_radians(), seed);
+        let (report, _) = run(&program("box_corner.skill"), offset);
+        program_successes += usize::from(report.success);
+        let options = replay::ReplayOptions {
+            offset,
+            ..replay::ReplayOptions::default()
+        };
+        let replayed = demonstration
+            .run_sim(&options, SimSettings::default())
+            .expect("replays");
+        replay_successes += usize::from(replayed.success);
+    }
+    println!("box-corner, 20 seeds at 2mm,2deg: program {program_successes}/20, open-loop replay {replay_successes}/20");
+    assert!(program_successes >= 19, "program {program_successes}/20");
+}
