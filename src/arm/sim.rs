@@ -429,10 +429,7 @@ mod tests {
             last = arm.command(&command).expect("tick");
         }
         let z = last.pose.translation.z;
-        assert!(
-            z <= 1e-6 && z >= -allowance - 1e-6,
-            "the box rests on the table: z = {z}"
-        );
+        assert!(z.abs() <= 1e-6, "the box rests on the table: z = {z}");
         // The contact force on the box is the push, upwards.
         let force = last.wrench.force;
         assert!((force.z - 5.0).abs() < 1e-3, "force {force}");
