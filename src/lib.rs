@@ -11,7 +11,10 @@
 //! program text ──▶ lang (parse, format) ──▶ check (names, units, DOF replay on analysis)
 //! ```
 //!
-//! `synth` builds the shipped example tasks, `plot` draws figures, `cli` is the command line.
+//! program ──▶ exec (interpreter, guards, recovery) ──▶ arm (the `Arm` trait; `arm::sim`)
+//!
+//! `synth` builds the shipped example tasks, `plot` draws figures, `json` holds the shared
+//! output shapes, `cli` is the command line.
 //!
 //! Library code returns typed errors (all [`miette::Diagnostic`]s) and never prints;
 //! only the `apo` binary renders them.
