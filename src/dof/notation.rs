@@ -96,6 +96,22 @@ fn parse(text: &str) -> Result<DofIndices, &'static str> {
 }
 
 impl DofIndices {
+    /// Indices from `[m, d, c]` per component, `[t_r, r_r]` and `[s_t, s_r]`.
+    pub fn new(
+        translation: [usize; 3],
+        rotation: [usize; 3],
+        restricted: [usize; 2],
+        singular: [usize; 2],
+    ) -> DofIndices {
+        let triple = |[m, d, c]: [usize; 3]| Triple::new(m, d, c);
+        DofIndices {
+            translation: triple(translation),
+            rotation: triple(rotation),
+            restricted,
+            singular,
+        }
+    }
+
     /// The translation and rotation triples of `t(m,d,c) r(m,d,c)` (any `restricted(..)` and
     /// `singular(..)` after them are checked and ignored); `None` if the text is not that.
     pub fn parse_notation(text: &str) -> Option<(Triple, Triple)> {

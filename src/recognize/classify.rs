@@ -247,12 +247,7 @@ mod tests {
         restricted: [usize; 2],
         singular: [usize; 2],
     ) -> DofIndices {
-        DofIndices {
-            translation: Triple::new(t[0], t[1], t[2]),
-            rotation: Triple::new(r[0], r[1], r[2]),
-            restricted,
-            singular,
-        }
+        DofIndices::new(t, r, restricted, singular)
     }
 
     const NO_EVIDENCE: Evidence = Evidence {

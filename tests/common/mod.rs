@@ -5,7 +5,7 @@
 
 use apo::check::{
     ContactFact, DofIndices, FactTable, GeometryFailure, GeometrySource, SceneInfo, StateFacts,
-    StateGeometry, Triple,
+    StateGeometry,
 };
 use apo::geom::{na, Point, Pose, Vector};
 
@@ -26,12 +26,7 @@ pub fn indices(
     restricted: [usize; 2],
     singular: [usize; 2],
 ) -> DofIndices {
-    DofIndices {
-        translation: Triple::new(t[0], t[1], t[2]),
-        rotation: Triple::new(r[0], r[1], r[2]),
-        restricted,
-        singular,
-    }
+    DofIndices::new(t, r, restricted, singular)
 }
 
 pub fn contact(
