@@ -32,4 +32,5 @@ pub mod lang;
 pub mod observe;
 pub mod plot;
 pub mod recognize;
+pub mod solver;
 pub mod synth;

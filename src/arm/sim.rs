@@ -25,9 +25,9 @@
 //! candidate range of millimetres, so a contact cannot be tunnelled through.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::NonnegativeConeT,
-};
+use clarabel::solver::SupportedConeT::NonnegativeConeT;
+
+use crate::solver::Solution;
 
 use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
 use crate::contact::{self, ContactSettings};
@@ -294,24 +294,10 @@ impl SimArm {
         let a = CscMatrix::new(m, 6, colptr, rowval, nzval);
         let b: Vec<f64> = self.rows.iter().map(|r| r.gap + epsilon).collect();
         let cones = [NonnegativeConeT(m)];
-        let settings = DefaultSettings {
-            verbose: false,
-            ..DefaultSettings::default()
-        };
-        let mut solver =
-            DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| ArmError::Solver {
-                status: format!("setup failed: {e}"),
-            })?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let x = &solver.solution.x;
-                Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]]))
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-            other => Err(ArmError::Solver {
-                status: format!("{other:?}"),
-            }),
+        match crate::solver::solve(&p, &q, &a, &b, &cones) {
+            Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
+            Ok(Solution::Infeasible) => Ok(None),
+            Err(status) => Err(ArmError::Solver { status }),
         }
     }
 

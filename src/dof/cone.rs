@@ -16,9 +16,9 @@
 //! as flat, as the exact configuration it approximates is.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT::NonnegativeConeT,
-};
+use clarabel::solver::SupportedConeT::NonnegativeConeT;
+
+use crate::solver::Solution;
 
 use crate::geom::na::SVector;
 
@@ -219,35 +219,22 @@ pub(super) fn solve_lp<const K: usize>(
     b[upper..boxed].fill(1.0);
     b[boxed..].fill(BOX);
     let cones = [NonnegativeConeT(n_constraints)];
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-
-    let mut solver =
-        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| DofError::Solver {
-            status: format!("setup failed: {e}"),
-            rows: n_rows,
-        })?;
-    solver.solve();
-    let status = solver.solution.status;
-    match status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            // x = 0, τ = 0 is always feasible: an infeasibility verdict is a numerical breakdown.
+    let z = match crate::solver::solve(&p, &q, &a, &b, &cones) {
+        Ok(Solution::Solved(z)) => z,
+        // x = 0, τ = 0 is always feasible: an infeasibility verdict is a numerical breakdown.
+        Ok(Solution::Infeasible) => {
             return Err(DofError::Solver {
-                status: format!("{status:?} (the cone LP is always feasible)"),
-                rows: n_rows,
-            });
-        }
-        other => {
-            return Err(DofError::Solver {
-                status: format!("{other:?}"),
+                status: "PrimalInfeasible (the cone LP is always feasible)".to_string(),
                 rows: n_rows,
             })
         }
-    }
-    let z = &solver.solution.x;
+        Err(status) => {
+            return Err(DofError::Solver {
+                status,
+                rows: n_rows,
+            })
+        }
+    };
     Ok(tau_of
         .iter()
         .map(|tau| tau.is_some_and(|t| z[K + t] < STRICT))

@@ -9,10 +9,9 @@
 //! that both blocks are in millimetres). The removal is possible iff `τ* > 0`.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus,
-    SupportedConeT::{NonnegativeConeT, ZeroConeT},
-};
+use clarabel::solver::SupportedConeT::{NonnegativeConeT, ZeroConeT};
+
+use crate::solver::Solution;
 
 use super::ExecError;
 use crate::dof::PointContact;
@@ -92,18 +91,8 @@ pub fn separating_twist(
         cones.push(ZeroConeT(zero));
     }
     cones.push(NonnegativeConeT(m - zero));
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
-    };
-    let mut solver =
-        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| ExecError::Solver {
-            status: format!("setup failed: {e}"),
-        })?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = &solver.solution.x;
+    match crate::solver::solve(&p, &q, &a, &b, &cones) {
+        Ok(Solution::Solved(x)) => {
             let tau = x[6];
             if tau <= STRICT {
                 return Ok(None);
@@ -115,10 +104,8 @@ pub fn separating_twist(
             }))
         }
         // t = 0, τ = 0 is always feasible; report a breakdown as no separation found.
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-        other => Err(ExecError::Solver {
-            status: format!("{other:?}"),
-        }),
+        Ok(Solution::Infeasible) => Ok(None),
+        Err(status) => Err(ExecError::Solver { status }),
     }
 }
 
