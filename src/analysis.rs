@@ -96,13 +96,12 @@ impl Analyzer {
                 break;
             }
         }
-        // Only what holds exactly at the corrected pose is a contact.
-        let exact = ContactSettings {
-            tolerance: self.limits.residual,
-            ..self.settings
-        };
-        let mut contacts = contact::detect(&self.held, &self.environment, &corrected, &exact);
-        contacts.retain(|c| !excluded.contains(&c.pair()));
+        // Only what holds exactly at the corrected pose is a contact. The last detection ran at
+        // that pose; the gap tolerance only admits candidates, so filtering by gap is the same
+        // as detecting again with the residual as tolerance.
+        let mut contacts = candidates;
+        let residual = self.limits.residual;
+        contacts.retain(|c| c.gap.abs() <= residual);
         let indices = self.indices(&contacts)?;
         Ok(FrameAnalysis {
             observed: *observed,
