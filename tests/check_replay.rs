@@ -96,8 +96,8 @@ fn slide_rot_needs_a_growing_rotational_restriction() {
         },
     );
     let body = "state pivoted = pose [30, 0, 2] mm rot [0, 10, 0] deg\n\
-        task t from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm away [0, 0, 1] -> pivoted\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n\
-        task u from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm away [0, 0, 1] -> on_top\n}\n";
+        task t from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm against [0, 0, -1] -> pivoted\n  depart dir [0, 0, 1] by 60 mm -> free\n}\n\
+        task u from tilted {\n  slide_rot axis [0, 1, 0] about [25, 0, 0] mm against [0, 0, -1] -> on_top\n}\n";
     let (codes, rendered) = check(body, &mut world);
     // Task t is fine; task u goes to a state without singular rotation.
     assert_eq!(codes.len(), 1, "{rendered}");

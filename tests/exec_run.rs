@@ -54,10 +54,10 @@ fn the_box_corner_program_reaches_the_corner() {
 
 #[test]
 fn an_unexpected_wall_contact_is_detected_and_recovered_from() {
-    // The part is misplaced 1.5 mm towards the wall: the box lands 2.5 mm from it, within the
-    // 3 mm contact tolerance.
+    // The part is misplaced 3.7 mm towards the wall: the box lands 0.3 mm from it, within the
+    // 0.5 mm contact tolerance of execution.
     let offset = Perturbation {
-        translation: Vector::new(0.0, 1.5, 0.0),
+        translation: Vector::new(0.0, 3.7, 0.0),
         rotation: Vector::zeros(),
     };
     let (report, arm) = run(&program("box_recover.skill"), offset);
@@ -67,9 +67,12 @@ fn an_unexpected_wall_contact_is_detected_and_recovered_from() {
         report.statements[0].recovery.as_deref(),
         Some("contact recovery")
     );
-    // It was slid off the wall along the floor, by more than the tolerance.
+    // It was slid off the wall (its face at y = 45) along the floor, by more than the tolerance.
     let p = arm.object().translation.vector;
-    assert!(p.y < 44.5 - 1.0 && p.z.abs() < 0.1, "{p}");
+    assert!(
+        p.y < 45.0 - exec::EXECUTION_TOLERANCE && p.y > 41.0 && p.z.abs() < 0.1,
+        "{p}"
+    );
     // Without the misplacement there is nothing to recover from.
     let (clean, _) = run(&program("box_recover.skill"), Perturbation::NONE);
     assert_eq!(clean.statements[0].outcome, Outcome::Reached);
@@ -122,4 +125,41 @@ fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
     }
     println!("box-corner, 20 seeds at 2mm,2deg: program {program_successes}/20, open-loop replay {replay_successes}/20");
     assert!(program_successes >= 19, "program {program_successes}/20");
+}
+
+/// `apo compile`s a shipped example into a scratch directory; returns the program's path.
+fn compiled_example(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apo-exec-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let program = dir.join("program.skill");
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}/scene.toml"));
+    let cli = <apo::cli::Cli as clap::Parser>::try_parse_from([
+        "apo".to_string(),
+        "compile".to_string(),
+        scene.display().to_string(),
+        "-o".to_string(),
+        program.display().to_string(),
+    ])
+    .expect("arguments");
+    let output = apo::cli::run(cli).expect("compiles");
+    assert_eq!(output.status, 0, "{}", output.stderr);
+    program
+}
+
+#[test]
+fn the_compiled_shipped_examples_run_to_success() {
+    for (name, statements) in [("t-slot", 4), ("box-corner", 3)] {
+        let (report, _) = run(&compiled_example(name), Perturbation::NONE);
+        assert!(report.success, "{name}: {:?}", report.failure);
+        assert_eq!(report.statements.len(), statements, "{name}");
+        assert!(
+            report
+                .statements
+                .iter()
+                .all(|s| s.outcome == Outcome::Reached && s.max_force < 30.0),
+            "{name}: {:?}",
+            report.statements
+        );
+    }
 }

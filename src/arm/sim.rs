@@ -36,6 +36,11 @@ use crate::geom::{na, Polyhedron, Pose, Vector};
 /// Rotations enter the QP as `L · ω` so that both blocks of the twist are in millimetres.
 const ROTATION_SCALE: f64 = 50.0;
 
+/// mm: a tick moves the object at most this much further, per twist component, than the hand
+/// pulls it. The contacts are linearised, so a large step the constraints alone would allow (a
+/// peg squeezed out sideways between alternatives of singular contacts) is not physical.
+const STEP_MARGIN: f64 = 0.2;
+
 /// The simulator's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimSettings {
@@ -235,20 +240,26 @@ impl SimArm {
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
     /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
     fn solve(&self) -> Result<[f64; 6], ArmError> {
-        match self.solve_with(0.0)? {
-            Some(u) => Ok(u),
-            None => self
-                .solve_with(self.settings.penetration_allowance)?
-                .ok_or_else(|| ArmError::Solver {
-                    status: format!(
-                        "PrimalInfeasible: the {} contact constraints leave the object no pose (it is wedged deeper than the allowance)",
-                        self.rows.len()
-                    ),
-                }),
+        let allowance = self.settings.penetration_allowance;
+        // Bounded steps first; a contact that needs a larger push to resolve gets it unbounded.
+        for (epsilon, bounded) in [(0.0, true), (allowance, true), (allowance, false)] {
+            match self.solve_with(epsilon, bounded) {
+                Ok(Some(u)) => return Ok(u),
+                Ok(None) => {}
+                // A bounded attempt that does not converge falls back to the unbounded QP.
+                Err(_) if bounded => {}
+                Err(error) => return Err(error),
+            }
         }
+        Err(ArmError::Solver {
+            status: format!(
+                "PrimalInfeasible: the {} contact constraints leave the object no pose (it is wedged deeper than the allowance)",
+                self.rows.len()
+            ),
+        })
     }
 
-    fn solve_with(&self, epsilon: f64) -> Result<Option<[f64; 6]>, ArmError> {
+    fn solve_with(&self, epsilon: f64, bounded: bool) -> Result<Option<[f64; 6]>, ArmError> {
         let (free_t, free_r) = self.deviation();
         let free = [
             free_t.x,
@@ -279,8 +290,8 @@ impl SimArm {
         let q: Vec<f64> = (0..6).map(|i| -stiffness[i] * free[i]).collect();
         let m = self.rows.len();
         let mut colptr = Vec::with_capacity(7);
-        let mut rowval = Vec::with_capacity(6 * m);
-        let mut nzval = Vec::with_capacity(6 * m);
+        let mut rowval = Vec::with_capacity(6 * m + 12);
+        let mut nzval = Vec::with_capacity(6 * m + 12);
         colptr.push(0);
         for j in 0..6 {
             for (i, r) in self.rows.iter().enumerate() {
@@ -289,11 +300,23 @@ impl SimArm {
                     nzval.push(-r.a[j]);
                 }
             }
+            if bounded {
+                // The step bounds ±u_j ≤ |free_j| + STEP_MARGIN.
+                rowval.extend([m + 2 * j, m + 2 * j + 1]);
+                nzval.extend([1.0, -1.0]);
+            }
             colptr.push(rowval.len());
         }
-        let a = CscMatrix::new(m, 6, colptr, rowval, nzval);
-        let b: Vec<f64> = self.rows.iter().map(|r| r.gap + epsilon).collect();
-        let cones = [NonnegativeConeT(m)];
+        let rows = if bounded { m + 12 } else { m };
+        let a = CscMatrix::new(rows, 6, colptr, rowval, nzval);
+        let mut b: Vec<f64> = self.rows.iter().map(|r| r.gap + epsilon).collect();
+        if bounded {
+            for x in free {
+                let bound = x.abs() + STEP_MARGIN;
+                b.extend([bound, bound]);
+            }
+        }
+        let cones = [NonnegativeConeT(rows)];
         match crate::solver::solve(&p, &q, &a, &b, &cones) {
             Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
             Ok(Solution::Infeasible) => Ok(None),

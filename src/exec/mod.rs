@@ -17,6 +17,11 @@
 //!   interrupted statement once (a guard that fires during a recovery block aborts).
 //! - A retried statement runs again from where recovery left the arm (a `move by` displaces by
 //!   its full displacement again).
+//! - A sliding motion (a velocity and a `press`) also ends where a new singular contact
+//!   appears and the statement's target state is reached; a turning press complies across the
+//!   press; a precise motion first aligns the object with its start state's declared pose; the
+//!   contact tolerance of execution is at most [`EXECUTION_TOLERANCE`] (docs/language.md, "How
+//!   `apo run` executes").
 //! - Outcomes per statement: `reached` (first attempt), `recovered` (after a recovery),
 //!   `failed`. On a failure the arm is stopped and the report carries a diagnostic labelled at
 //!   the statement.
@@ -126,12 +131,20 @@ pub struct ExpectedState {
     pub signature: StateSignature,
 }
 
+/// How far back (mm) from its start state's declared pose a precise motion aligns the object.
+const ALIGN_LIFT: f64 = 1.0;
+
+/// The contact tolerance of execution (mm), at most: the scene's tolerance absorbs a tracker's
+/// noise, but an arm's measured pose is exact to a fraction of a millimetre, and a tolerance of
+/// millimetres would see a turning peg reach its singular state degrees early.
+pub const EXECUTION_TOLERANCE: f64 = 0.5;
+
 /// The scene's two solids in millimetres with the contact analysis on them.
 #[derive(Debug, Clone)]
 pub struct Geometry {
     pub held: Polyhedron,
     pub environment: Polyhedron,
-    /// The contact tolerance (mm).
+    /// The contact tolerance of execution (mm): the scene's, at most [`EXECUTION_TOLERANCE`].
     pub tolerance: f64,
     pub analyzer: Analyzer,
 }
@@ -140,7 +153,7 @@ impl Geometry {
     /// The solids of a loaded scene, rescaled to millimetres when the scene is in metres.
     pub fn of_scene(scene: &Scene) -> Result<Geometry, ExecError> {
         let scale = scene.demonstration.units.in_metres() * 1e3;
-        let tolerance = scene.analyzer.settings().tolerance * scale;
+        let tolerance = (scene.analyzer.settings().tolerance * scale).min(EXECUTION_TOLERANCE);
         let (held, environment) = if scale == 1.0 {
             (
                 scene.analyzer.held().clone(),
@@ -180,6 +193,8 @@ impl Geometry {
         Ok(StateSignature::new(
             analysis.contacts,
             analysis.indices,
+            analysis.corrected,
+            *pose,
             self.tolerance,
         ))
     }
@@ -495,6 +510,8 @@ pub fn run(
         statement: 0,
         max_force: 0.0,
         trace: Vec::new(),
+        target: None,
+        current: task.from.text.clone(),
     };
     let mut report = RunReport {
         success: true,
@@ -567,6 +584,10 @@ struct Interpreter<'a> {
     statement: usize,
     max_force: f64,
     trace: Vec<TraceRow>,
+    /// The state the running statement goes to (a slide ends where it is reached).
+    target: Option<String>,
+    /// The last state reached (the task's `from` at first): a precise move starts from its pose.
+    current: String,
 }
 
 type Handled = Result<(Outcome, Option<String>), Problem>;
@@ -818,6 +839,19 @@ impl Interpreter<'_> {
     /// Runs a statement's primitives and verifies its `-> state`.
     fn attempt(&mut self, statement: &Statement, mode: Mode) -> Result<Attempt, ExecError> {
         let primitives = self.skills.expand(statement)?;
+        self.target = statement.target().map(|t| t.text.clone());
+        let precise = primitives.iter().find_map(|p| match p {
+            Primitive::Motion(m) if m.precise => Some(match m.linear {
+                Some(Linear::Displace { by, .. }) => by.try_normalize(1e-9),
+                _ => None,
+            }),
+            _ => None,
+        });
+        if let Some(direction) = precise {
+            if let Some(interrupt) = self.align_with_current_state(direction, mode)? {
+                return Ok(Attempt::Interrupted(interrupt));
+            }
+        }
         for primitive in &primitives {
             match primitive {
                 Primitive::Abort(message) => {
@@ -838,6 +872,7 @@ impl Interpreter<'_> {
         let tolerance = self.program.geometry.tolerance;
         let expected = &self.program.states[&target.text].signature;
         Ok(if reached.matches(expected, tolerance) {
+            self.current = target.text.clone();
             Attempt::Done
         } else {
             Attempt::Mismatch(Box::new(reached))
@@ -857,11 +892,101 @@ impl Interpreter<'_> {
         })
     }
 
+    /// The singular contacts at `pose` (contact detection only: no correction, no indices), by
+    /// feature pair.
+    fn singular_at(
+        &self,
+        pose: &Pose,
+    ) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+        let geometry = &self.program.geometry;
+        let set = contact::detect(
+            &geometry.held,
+            &geometry.environment,
+            pose,
+            geometry.analyzer.settings(),
+        );
+        set.contacts
+            .iter()
+            .filter(|c| c.group.is_some())
+            .map(|c| c.pair())
+            .collect()
+    }
+
+    /// Precise position control (`precise`): before a precise motion the held object is brought
+    /// onto the declared pose of the state it starts from, so that the motion runs along the
+    /// programmed path; compliance has left it a little off (a zero-clearance slot does not
+    /// forgive a millimetre or a degree).
+    fn align_with_current_state(
+        &mut self,
+        direction: Option<Vector>,
+        mode: Mode,
+    ) -> Result<Option<Interrupt>, ExecError> {
+        let Some(declared) = self.program.states.get(&self.current).map(|s| s.pose) else {
+            return Ok(None);
+        };
+        // Aligned `ALIGN_LIFT` back from the declared pose, then onto it along the move: the
+        // object leaves the contacts it rests on instead of dragging them.
+        let back = direction.map_or(Vector::zeros(), |d| -d * ALIGN_LIFT);
+        let above = Pose::from_parts(
+            na::Translation3::from(declared.translation.vector + back),
+            declared.rotation,
+        );
+        for goal in [above, declared] {
+            let now = self.arm.measure()?.pose;
+            let by = goal.translation.vector - now.translation.vector;
+            let rotation = (goal.rotation * now.rotation.inverse()).scaled_axis();
+            if by.norm() < 1e-3 && rotation.norm() < 1e-5 {
+                continue;
+            }
+            let motion = BoundMotion {
+                linear: Some(Linear::Displace { by, speed: 2.0 }),
+                press: None,
+                angular: Some(Angular::Turn {
+                    rotation,
+                    centre: Point::from(now.translation.vector),
+                    speed: 2f64.to_radians(),
+                }),
+                until: None,
+                precise: true,
+            };
+            if let Some(interrupt) = self.motion(&motion, mode)? {
+                return Ok(Some(interrupt));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Whether the contact state at `pose` is the running statement's target (true without one).
+    fn reached_target(&mut self, pose: &Pose) -> Result<bool, ExecError> {
+        let Some(target) = self.target.clone() else {
+            return Ok(true);
+        };
+        let Some(expected) = self
+            .program
+            .states
+            .get(&target)
+            .map(|s| s.signature.clone())
+        else {
+            return Ok(true);
+        };
+        let reached = self.program.geometry.signature(pose)?;
+        Ok(reached.matches(&expected, self.program.geometry.tolerance))
+    }
+
     /// Runs one motion to its end; `Some` when a guard, or the timeout, interrupted it.
     fn motion(&mut self, motion: &BoundMotion, mode: Mode) -> Result<Option<Interrupt>, ExecError> {
         let start = self.arm.measure()?;
         let dt = self.arm.period();
         let plan = Plan::new(motion, &start.pose);
+        // A slide (a velocity along or about an axis, a force against the contacts) also ends
+        // where the contact it slides on reaches an edge, i.e. when a singular contact appears:
+        // a quasi-static arm's pressing force need not drop when the support passes
+        // continuously onto the next face.
+        let slide_start = (motion.press.is_some()
+            && (matches!(motion.linear, Some(Linear::Velocity { .. }))
+                || matches!(motion.angular, Some(Angular::Velocity { .. }))))
+        .then(|| self.singular_at(&start.pose));
+        let mut slide_start = slide_start;
         let mut previous = start.pose;
         let mut distance = 0.0;
         let mut angle = 0.0;
@@ -919,6 +1044,16 @@ impl Interpreter<'_> {
             }
             if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
                 return Ok(None);
+            }
+            if let Some(before) = &mut slide_start {
+                let now = self.singular_at(&measurement.pose);
+                if now.iter().any(|pair| !before.contains(pair)) {
+                    if self.reached_target(&measurement.pose)? {
+                        return Ok(None);
+                    }
+                    // Another singular contact on the way (a corner passing an edge): go on.
+                    before.extend(now);
+                }
             }
             let linear_done = plan
                 .linear_total
@@ -1003,8 +1138,20 @@ impl Plan {
                 }
             }
             (None, Some((dir, force))) => {
-                plan.command.linear_axes = basis(dir, None);
+                let turning = match motion.angular {
+                    Some(Angular::Velocity { axis, .. }) => Some(axis),
+                    Some(Angular::Turn { rotation, .. }) => rotation.try_normalize(1e-12),
+                    None => None,
+                };
+                // Turning while pressing: the translation across the press, in the plane of the
+                // turn, complies (0 N), so that the contacts, not the hand, decide where the
+                // turning object goes; along the axis it holds still.
+                let across = turning.map(|axis| axis.cross(&dir));
+                plan.command.linear_axes = basis(dir, across);
                 plan.command.linear[0] = Setpoint::Force(force);
+                if across.is_some_and(|a| a.norm() > 1e-9) {
+                    plan.command.linear[1] = Setpoint::Force(0.0);
+                }
             }
             (None, None) => {}
         }

@@ -5,7 +5,14 @@
 //! 1. their DOF indices are equal (`t(m,d,c)`, `r(m,d,c)`, restricted and singular counts), and
 //! 2. they touch the same *contact planes*: every contact is reduced to the plane it lies in —
 //!    its unit normal and the offset `n · p` of its point — and the two sets of planes are equal
-//!    (normals within [`PLANE_ANGLE`], offsets within the contact tolerance).
+//!    (normals within [`PLANE_ANGLE`], offsets within the contact tolerance). A plane that
+//!    turns with the held object is also the same when it lies on the same held face (FV,
+//!    compared in the held object's frame) or passes through the same two edges (EE): the held
+//!    object may turn within a state (a peg rocking on two edges), and its faces with it.
+//!
+//! A singular expected state (a configuration, not a region) is reached when the reached state
+//! is singular, its planes are all the expected state's, and the part is within
+//! [`SINGULAR_ANGLE`] of the declared orientation.
 //!
 //! Planes rather than feature pairs make the comparison tolerant to the variants of one face
 //! contact: an edge lying on a face gives two VF contacts, or a VF and an EE when the edge
@@ -14,31 +21,99 @@
 //! face against an edge on it). A contact of the reached state is *intended* when its plane is
 //! one of the expected state's, *unintended* otherwise (recovery removes those).
 
-use crate::contact::{Contact, ContactSet};
+use crate::contact::{Contact, ContactKind, ContactSet, Feature};
 use crate::dof::DofIndices;
-use crate::geom::Vector;
+use crate::geom::{Pose, Vector};
 
 /// Normals closer than this (rad) are the same plane's.
 pub const PLANE_ANGLE: f64 = 0.05;
 
-/// The plane a contact lies in.
+/// A singular state is reached within this turn (rad) of its declared orientation: it is a
+/// configuration, not a region, and its features can be singular at other orientations too (a
+/// rocking peg's corner touches the tower edge degrees before the peg is upright).
+pub const SINGULAR_ANGLE: f64 = 0.09;
+
+/// The plane a contact lies in, in the environment frame, and what the contact keeps when the
+/// held object turns within the state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactPlane {
     pub normal: Vector,
     pub offset: f64,
+    pub owner: PlaneOwner,
+}
+
+/// What a contact plane is fixed to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlaneOwner {
+    /// A VF contact: an environment face, fixed in the environment frame.
+    Environment,
+    /// An FV contact: a held face, whose plane turns with the held object; here in its frame.
+    Held { normal: Vector, offset: f64 },
+    /// An EE contact: the plane of two edges, which turns with the held object; the edges.
+    Edges(Feature, Feature),
 }
 
 impl ContactPlane {
-    pub fn of(contact: &Contact) -> ContactPlane {
+    /// The plane of `contact` with the held object at `pose`.
+    pub fn of(contact: &Contact, pose: &Pose) -> ContactPlane {
+        let normal = contact.normal.into_inner();
+        let owner = match contact.kind {
+            ContactKind::VF => PlaneOwner::Environment,
+            ContactKind::FV => {
+                let held_normal = pose.rotation.inverse() * normal;
+                let held_point = pose.inverse_transform_point(&contact.point);
+                PlaneOwner::Held {
+                    normal: held_normal,
+                    offset: held_normal.dot(&held_point.coords),
+                }
+            }
+            ContactKind::EE => PlaneOwner::Edges(contact.held_feature, contact.env_feature),
+        };
         ContactPlane {
-            normal: contact.normal.into_inner(),
-            offset: contact.normal.dot(&contact.point.coords),
+            normal,
+            offset: normal.dot(&contact.point.coords),
+            owner,
         }
     }
 
+    /// The same plane: on the same held face, or through the same two edges, or else the same
+    /// plane in the environment frame (which also matches the variants of one face contact).
     pub fn same(&self, other: &ContactPlane, tolerance: f64) -> bool {
-        self.normal.dot(&other.normal) >= PLANE_ANGLE.cos()
-            && (self.offset - other.offset).abs() <= tolerance
+        let close = |n: &Vector, d: f64, m: &Vector, e: f64| {
+            n.dot(m) >= PLANE_ANGLE.cos() && (d - e).abs() <= tolerance
+        };
+        match (self.owner, other.owner) {
+            (
+                PlaneOwner::Held { normal, offset },
+                PlaneOwner::Held {
+                    normal: other_normal,
+                    offset: other_offset,
+                },
+            ) if close(&normal, offset, &other_normal, other_offset) => true,
+            (PlaneOwner::Edges(h, e), PlaneOwner::Edges(other_h, other_e))
+                if h == other_h && e == other_e =>
+            {
+                true
+            }
+            _ => close(&self.normal, self.offset, &other.normal, other.offset),
+        }
+    }
+
+    /// The same plane owned the same way: a duplicate, which a plane set keeps once. (Merging
+    /// planes that are only [`ContactPlane::same`] would drop what an owner lets match later.)
+    fn duplicate(&self, other: &ContactPlane, tolerance: f64) -> bool {
+        let same_kind = matches!(
+            (self.owner, other.owner),
+            (PlaneOwner::Environment, PlaneOwner::Environment)
+                | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. })
+                | (PlaneOwner::Edges(..), PlaneOwner::Edges(..))
+        );
+        same_kind && self.same(other, tolerance) && {
+            match (self.owner, other.owner) {
+                (PlaneOwner::Edges(..), PlaneOwner::Edges(..)) => self.owner == other.owner,
+                _ => true,
+            }
+        }
     }
 }
 
@@ -48,21 +123,47 @@ pub struct StateSignature {
     pub indices: DofIndices,
     pub planes: Vec<ContactPlane>,
     pub contacts: ContactSet,
+    /// The corrected pose the contacts were found at.
+    pub pose: Pose,
+    /// The pose before correction (a correction may turn the object by degrees).
+    pub observed: Pose,
+}
+
+/// The distinct planes of a contact set's contacts (singular alternatives included).
+pub fn contact_planes(contacts: &ContactSet, pose: &Pose, tolerance: f64) -> Vec<ContactPlane> {
+    let mut planes: Vec<ContactPlane> = Vec::new();
+    for c in &contacts.contacts {
+        let plane = ContactPlane::of(c, pose);
+        if !planes.iter().any(|p| p.duplicate(&plane, tolerance)) {
+            planes.push(plane);
+        }
+    }
+    planes
+}
+
+/// Whether two plane sets are the same (each plane of one is a plane of the other).
+pub fn same_planes(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
+    let covered = |a: &[ContactPlane], b: &[ContactPlane]| {
+        a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
+    };
+    covered(a, b) && covered(b, a)
 }
 
 impl StateSignature {
-    pub fn new(contacts: ContactSet, indices: DofIndices, tolerance: f64) -> StateSignature {
-        let mut planes: Vec<ContactPlane> = Vec::new();
-        for c in &contacts.contacts {
-            let plane = ContactPlane::of(c);
-            if !planes.iter().any(|p| p.same(&plane, tolerance)) {
-                planes.push(plane);
-            }
-        }
+    pub fn new(
+        contacts: ContactSet,
+        indices: DofIndices,
+        pose: Pose,
+        observed: Pose,
+        tolerance: f64,
+    ) -> StateSignature {
+        let planes = contact_planes(&contacts, &pose, tolerance);
         StateSignature {
             indices,
             planes,
             contacts,
+            pose,
+            observed,
         }
     }
 
@@ -72,11 +173,12 @@ impl StateSignature {
             a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
         };
         if expected.is_singular() {
-            return !self.planes.is_empty() && covered(&self.planes, &expected.planes);
+            let turned = (self.observed.rotation.inverse() * expected.observed.rotation).angle();
+            return self.is_singular()
+                && turned <= SINGULAR_ANGLE
+                && covered(&self.planes, &expected.planes);
         }
-        self.indices == expected.indices
-            && covered(&self.planes, &expected.planes)
-            && covered(&expected.planes, &self.planes)
+        self.indices == expected.indices && same_planes(&self.planes, &expected.planes, tolerance)
     }
 
     /// Whether the state has a singular contact.
@@ -91,23 +193,23 @@ impl StateSignature {
         tolerance: f64,
     ) -> (Vec<&'a Contact>, Vec<&'a Contact>) {
         self.contacts.contacts.iter().partition(|c| {
-            let plane = ContactPlane::of(c);
+            let plane = ContactPlane::of(c, &self.pose);
             expected.planes.iter().any(|p| p.same(&plane, tolerance))
         })
     }
 
     /// `t(…) r(…)` and the planes' count, for diagnostics.
     pub fn describe(&self) -> String {
-        let planes: Vec<String> = self
-            .planes
-            .iter()
-            .map(|p| {
-                format!(
-                    "[{:.2}, {:.2}, {:.2}]·x = {:.2}",
-                    p.normal.x, p.normal.y, p.normal.z, p.offset
-                )
-            })
-            .collect();
+        let mut planes: Vec<String> = Vec::new();
+        for p in &self.planes {
+            let text = format!(
+                "[{:.2}, {:.2}, {:.2}]·x = {:.2}",
+                p.normal.x, p.normal.y, p.normal.z, p.offset
+            );
+            if !planes.contains(&text) {
+                planes.push(text);
+            }
+        }
         format!(
             "{} with {} contact{}{}{}",
             self.indices,

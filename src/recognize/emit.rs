@@ -47,8 +47,22 @@ pub fn program(recognition: &Recognition, context: &ProgramContext) -> Result<St
     );
     let _ = writeln!(text, "scene {:?}", context.scene);
     let _ = writeln!(text, "hold {} in {}\n", context.held, context.environment);
+    let approach = recognition.transitions.first().filter(|t| {
+        t.statement == Statement::MakeContact
+            && recognition
+                .states
+                .iter()
+                .any(|s| s.id == t.from && s.contacts.contacts.is_empty())
+    });
     for state in &recognition.states {
         let _ = writeln!(text, "# {}", describe(state));
+        if let Some(first) = approach.filter(|t| t.from == state.id) {
+            let _ = writeln!(
+                text,
+                "# the start: in {}'s orientation, back along the first make_contact's direction",
+                name(first.to)
+            );
+        }
         let _ = writeln!(
             text,
             "state {} = {} expect {}",
@@ -212,10 +226,11 @@ fn statement(transition: &Transition, from: &State, to: &State, mm: f64) -> Stri
             )
         }
         Statement::SlideRot => format!(
-            "slide_rot axis {} about {} mm away {} speed {degrees_per_second} deg/s -> {target}",
+            "slide_rot axis {} about {} mm against {} press {} N speed {degrees_per_second} deg/s -> {target}",
             unit_vector(&signed_axis(p.rotation_axis, p.rotation_angle)),
             vector(&(rotation_centre(p.rotation_centre, from).coords * mm)),
-            unit_vector(&mean_normal(&from.contacts).unwrap_or_else(Vector::zeros))
+            unit_vector(&-mean_normal(&from.contacts).unwrap_or_else(Vector::zeros)),
+            number(p.press_force.unwrap_or(2.0))
         ),
         Statement::Move | Statement::MovePrecise => {
             let centre = rotation_centre(p.rotation_centre, from);

@@ -52,7 +52,8 @@ pub struct State {
     pub indices: DofIndices,
     /// The representative pose: the corrected pose of the state's own frame nearest the middle
     /// of its frame range (merged flicker frames excluded); for an inserted state, the singular
-    /// configuration found from the geometry.
+    /// configuration found from the geometry; for a free start before a make-contact, the
+    /// approach pose (`RecognizerSettings::approach_mm`).
     pub pose: Pose,
 }
 
@@ -331,12 +332,38 @@ pub fn recognize_with_progress(
         });
     }
 
+    start_at_approach(
+        &mut states,
+        &transitions,
+        settings.approach_mm * 1e-3 / metres_per_unit,
+    );
     Ok(Recognition {
         frames: frames.len(),
         states,
         transitions,
         merged,
     })
+}
+
+/// A program that starts in free space with a make-contact starts `approach` (scene units) back
+/// along its direction from the first contact state's pose, in that state's orientation: the
+/// demonstrator's free motion also turns the part, which a translating make-contact does not.
+fn start_at_approach(states: &mut [State], transitions: &[Transition], approach: f64) {
+    let Some(first) = transitions.first() else {
+        return;
+    };
+    let Some(direction) = first.parameters.direction else {
+        return;
+    };
+    if first.statement != Statement::MakeContact || !states[first.from].contacts.contacts.is_empty()
+    {
+        return;
+    }
+    let target = states[first.to].pose;
+    states[first.from].pose = crate::geom::Pose::from_parts(
+        crate::geom::na::Translation3::from(target.translation.vector - direction * approach),
+        target.rotation,
+    );
 }
 
 /// Half the diagonal of a polyhedron's bounding box.

@@ -38,6 +38,10 @@ pub struct RecognizerSettings {
     pub press_force: f64,
     /// Supervision: a task aborts above this force (N).
     pub guard_force: f64,
+    /// How far (mm) before its first contact a program that starts in free space begins: the
+    /// start state is the first contact state's pose moved back along the make-contact direction,
+    /// because a make-contact translates and cannot repeat the demonstrator's free turns.
+    pub approach_mm: f64,
 }
 
 impl Default for RecognizerSettings {
@@ -53,6 +57,7 @@ impl Default for RecognizerSettings {
             release_force: 1.0,
             press_force: 3.0,
             guard_force: 30.0,
+            approach_mm: 20.0,
         }
     }
 }
@@ -69,13 +74,14 @@ const KEYS: &[&str] = &[
     "release_force",
     "press_force",
     "guard_force",
+    "approach",
 ];
 
 impl RecognizerSettings {
     /// The defaults overridden by a scene's `[compile]` table (`source` names the scene file in
     /// errors). Keys: `min_state_frames` (integer ≥ 1), `min_state_duration` (s),
     /// `cone_tolerance`, `rotation_length` (scene units), `speed` (mm/s), `rotation_speed`
-    /// (deg/s), `contact_force`, `release_force`, `press_force`, `guard_force` (N); numbers must
+    /// (deg/s), `contact_force`, `release_force`, `press_force`, `guard_force` (N), `approach` (mm); numbers must
     /// be positive and finite.
     pub fn from_table(table: &toml::Table, source: &Path) -> Result<Self, RecognizeError> {
         let mut settings = RecognizerSettings::default();
@@ -103,6 +109,7 @@ impl RecognizerSettings {
                 "release_force" => &mut settings.release_force,
                 "press_force" => &mut settings.press_force,
                 "guard_force" => &mut settings.guard_force,
+                "approach" => &mut settings.approach_mm,
                 "rotation_length" => {
                     let length = positive(value).ok_or_else(|| bad("a positive number"))?;
                     settings.rotation_length = Some(length);
