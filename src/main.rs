@@ -8,7 +8,7 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = apo::cli::Cli::parse();
-    match apo::cli::run(cli) {
+    match apo::cli::execute(cli, &mut std::io::stdout()) {
         Ok(output) => {
             let _ = std::io::stdout().write_all(output.stdout.as_bytes());
             let _ = std::io::stderr().write_all(output.stderr.as_bytes());

@@ -7,6 +7,9 @@
 //! forces the environment exerts on it), the quantity the language's `force` and `torque`
 //! measures are defined on; its torque is taken about the held object's frame origin.
 
+pub mod protocol;
+pub mod remote;
+pub mod server;
 pub mod sim;
 
 use serde::{Deserialize, Serialize};
@@ -90,6 +93,77 @@ pub enum ArmError {
         help("check the arm backend (its connection and its own log)")
     )]
     Backend { message: String },
+    #[error("cannot connect to the arm at {address}: {reason}")]
+    #[diagnostic(
+        code(apo::arm::connect),
+        help("start the arm's driver (for the simulator: `apo serve-sim PROGRAM --port PORT`) and check `--arm remote:HOST:PORT`")
+    )]
+    Connect { address: String, reason: String },
+    #[error("the arm at {address} refused the handshake: {reason}")]
+    #[diagnostic(
+        code(apo::arm::handshake),
+        help("the driver must speak protocol {protocol} in mm, rad, s, N and Nm, in the environment frame (docs/protocol.md); {stop}", protocol = protocol::PROTOCOL)
+    )]
+    Handshake {
+        address: String,
+        reason: String,
+        stop: String,
+    },
+    #[error("the arm at {address} closed the connection before answering {during}")]
+    #[diagnostic(
+        code(apo::arm::disconnected),
+        help("the driver ended the session (see its log); no `stop` can be sent over a closed connection: a driver must stop the arm when its client goes away")
+    )]
+    Disconnected {
+        address: String,
+        during: String,
+        reason: String,
+    },
+    #[error("the arm at {address} did not answer {during} within {timeout_ms} ms")]
+    #[diagnostic(
+        code(apo::arm::timeout),
+        help("each reply is due within the deadline (`--arm-timeout MS`; by default 10 control periods, at least 100 ms); {stop}")
+    )]
+    Timeout {
+        address: String,
+        during: String,
+        timeout_ms: u64,
+        stop: String,
+    },
+    #[error("the arm at {address} sent a malformed reply to {during}: {reason}")]
+    #[diagnostic(
+        code(apo::arm::malformed),
+        help("each reply is one JSON object on one line, as docs/protocol.md specifies; {stop}")
+    )]
+    Malformed {
+        address: String,
+        during: String,
+        reason: String,
+        stop: String,
+    },
+    #[error("the arm at {address} answered {during} with `seq` {got}, not {expected}")]
+    #[diagnostic(
+        code(apo::arm::sequence),
+        help("each reply carries the `seq` of the request it answers, one reply per request, in order; {stop}")
+    )]
+    OutOfOrder {
+        address: String,
+        during: String,
+        expected: u64,
+        got: u64,
+        stop: String,
+    },
+    #[error("the arm at {address} reported an error on {during}: {message}")]
+    #[diagnostic(
+        code(apo::arm::reported),
+        help("the driver refused or failed the request (see its log); {stop}")
+    )]
+    Reported {
+        address: String,
+        during: String,
+        message: String,
+        stop: String,
+    },
 }
 
 /// A robot arm (or its simulation) holding the object.

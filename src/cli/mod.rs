@@ -5,8 +5,10 @@ mod analyze;
 mod compile;
 mod example;
 mod run;
+mod serve_sim;
 mod skill;
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
@@ -107,6 +109,25 @@ pub enum Command {
         #[command(flatten)]
         common: RunArgs,
     },
+    /// Serve the simulator on the remote-arm protocol (docs/protocol.md), one client at a time,
+    /// until killed. The first line printed is `listening on HOST:PORT`.
+    ServeSim {
+        /// A program (`*.skill`: its scene, and its task's start state as the default start
+        /// pose) or a demonstration (.toml or .list: its scene and first pose).
+        source: PathBuf,
+        /// The task whose start state is the default start pose (default: the first).
+        #[arg(long)]
+        task: Option<String>,
+        /// The address to listen on.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// The TCP port (0: any free port, printed on the first line).
+        #[arg(long, default_value_t = 7070)]
+        port: u16,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
         /// The program file (`*.skill`).
@@ -121,9 +142,12 @@ pub enum Command {
 /// Options shared by `run` and `replay`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// The arm: `sim`.
+    /// The arm: `sim` (in-process) or `remote:HOST:PORT` (docs/protocol.md, e.g. `apo serve-sim`).
     #[arg(long, default_value = "sim")]
     arm: String,
+    /// The remote arm's reply deadline in ms (default: 10 control periods, at least 100 ms).
+    #[arg(long, value_name = "MS")]
+    arm_timeout: Option<u64>,
     /// Write the per-period trace (CSV) here.
     #[arg(long)]
     trace: Option<PathBuf>,
@@ -150,6 +174,7 @@ impl RunArgs {
             seed: self.seed,
             json: self.json,
             tolerance: self.tolerance,
+            arm_timeout: self.arm_timeout,
         }
     }
 }
@@ -184,6 +209,12 @@ impl Output {
 /// Runs a command. A diagnosed error that the command did not render itself is returned for
 /// the caller to render (exit status 1).
 pub fn run(cli: Cli) -> miette::Result<Output> {
+    execute(cli, &mut std::io::sink())
+}
+
+/// [`run`], with `live` receiving what a long-running command reports while it runs
+/// (`serve-sim`: its address, then one line per session); `main` passes stdout.
+pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
     Ok(match cli.command {
         Command::Analyze {
             demo,
@@ -221,5 +252,12 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
             guard,
             common,
         } => run::replay(&demo, guard, &common.common())?,
+        Command::ServeSim {
+            source,
+            task,
+            host,
+            port,
+            tolerance,
+        } => serve_sim::serve(&source, task.as_deref(), &host, port, tolerance, live)?,
     })
 }

@@ -1,25 +1,101 @@
-//! `apo run PROGRAM` and `apo replay DEMO`: execute on an arm (the simulator) and report.
+//! `apo run PROGRAM` and `apo replay DEMO`: execute on an arm (the simulator, or a remote arm
+//! over the protocol of docs/protocol.md) and report.
 
 use std::path::Path;
+use std::time::Duration;
 
 use super::Output;
+use crate::arm::remote::{RemoteArm, RemoteSettings};
 use crate::arm::sim::{SimArm, SimSettings};
-use crate::exec::{self, replay, LoadedProgram, Perturbation, RunOptions, RunReport};
+use crate::arm::{Arm, ArmError};
+use crate::exec::{self, replay, ExecError, LoadedProgram, Perturbation, RunOptions, RunReport};
+use crate::geom::{Polyhedron, Pose};
 use crate::lang::Report;
 
 /// Which arm to run on.
-fn check_arm(arm: &str) -> Result<(), Output> {
+#[derive(Debug, Clone, PartialEq)]
+pub enum ArmChoice {
+    /// The in-process simulator.
+    Sim,
+    /// A remote arm at `HOST:PORT`.
+    Remote(String),
+}
+
+/// Parses `--arm`: `sim` or `remote:HOST:PORT`.
+pub fn parse_arm(arm: &str) -> Result<ArmChoice, String> {
     if arm == "sim" {
-        Ok(())
-    } else {
-        Err(Output {
-            stdout: String::new(),
-            stderr: format!(
-                "error: unknown arm `{arm}`\n  help: the available arm is `sim` (the remote backend is not built yet)\n"
-            ),
-            status: 2,
-        })
+        return Ok(ArmChoice::Sim);
     }
+    let Some(address) = arm.strip_prefix("remote:") else {
+        return Err(format!("unknown arm `{arm}`"));
+    };
+    match address.rsplit_once(':') {
+        Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => {
+            Ok(ArmChoice::Remote(address.to_string()))
+        }
+        _ => Err(format!("`{address}` is not `HOST:PORT`")),
+    }
+}
+
+fn check_arm(arm: &str) -> Result<ArmChoice, Output> {
+    parse_arm(arm).map_err(|reason| Output {
+        stdout: String::new(),
+        stderr: format!(
+            "error: bad --arm: {reason}\n  help: the arms are `sim` and `remote:HOST:PORT` (e.g. `remote:127.0.0.1:7070`, served by `apo serve-sim`)\n"
+        ),
+        status: 2,
+    })
+}
+
+/// Connects to the remote arm and starts it with the held object at `start`.
+fn connect(address: &str, common: &Common, start: &Pose) -> Result<RemoteArm, ArmError> {
+    let settings = RemoteSettings {
+        timeout: common.arm_timeout.map(Duration::from_millis),
+        ..RemoteSettings::default()
+    };
+    let mut arm = RemoteArm::connect(address, &settings)?;
+    arm.start(Some(start))?;
+    Ok(arm)
+}
+
+/// Runs `body` on `arm`; when it ends in an error (the arm's or another), the arm is still told
+/// to stop, as far as it can be.
+fn stopping_on_error<T>(
+    arm: &mut dyn Arm,
+    body: impl FnOnce(&mut dyn Arm) -> Result<T, ExecError>,
+) -> Result<T, ExecError> {
+    let result = body(&mut *arm);
+    if result.is_err() {
+        let _ = arm.stop();
+    }
+    result
+}
+
+/// Runs `body` on the chosen arm, a simulator of `geometry` or the remote arm, holding the
+/// object at `start`.
+fn on_arm<T>(
+    choice: &ArmChoice,
+    common: &Common,
+    held: &Polyhedron,
+    environment: &Polyhedron,
+    start: &Pose,
+    body: impl FnOnce(&mut dyn Arm) -> Result<T, ExecError>,
+) -> miette::Result<T> {
+    Ok(match choice {
+        ArmChoice::Sim => {
+            let mut arm = SimArm::new(
+                held.clone(),
+                environment.clone(),
+                *start,
+                SimSettings::default(),
+            );
+            stopping_on_error(&mut arm, body)?
+        }
+        ArmChoice::Remote(address) => {
+            let mut arm = connect(address, common, start)?;
+            stopping_on_error(&mut arm, body)?
+        }
+    })
 }
 
 /// Parses `2mm,2deg` (also `2 mm, 2 deg`, `0.002m,0.03rad`) into (mm, rad).
@@ -116,6 +192,8 @@ pub struct Common<'a> {
     pub seed: u64,
     pub json: bool,
     pub tolerance: Option<f64>,
+    /// The remote arm's reply deadline (ms).
+    pub arm_timeout: Option<u64>,
 }
 
 fn render_output(report: &RunReport, common: &Common, extra_stderr: String) -> Output {
@@ -145,9 +223,10 @@ fn render_output(report: &RunReport, common: &Common, extra_stderr: String) -> O
 
 /// `apo run PROGRAM …`.
 pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Result<Output> {
-    if let Err(output) = check_arm(common.arm) {
-        return Ok(output);
-    }
+    let choice = match check_arm(common.arm) {
+        Ok(choice) => choice,
+        Err(output) => return Ok(output),
+    };
     let offset = match perturbation(common.perturb, common.seed) {
         Ok(offset) => offset,
         Err(output) => return Ok(output),
@@ -158,18 +237,18 @@ pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Resul
         Err(error) => return Err(error.into()),
     };
     let start = offset.apply(&loaded.start_pose(loaded.task(task)?)?);
-    let mut arm = SimArm::new(
-        loaded.geometry.held.clone(),
-        loaded.geometry.environment.clone(),
-        start,
-        SimSettings::default(),
-    );
     let options = RunOptions {
         task: task.map(str::to_string),
         trace: common.trace.is_some(),
         ..RunOptions::default()
     };
-    let report = exec::run(&mut loaded, &mut arm, &options)?;
+    let (held, environment) = (
+        loaded.geometry.held.clone(),
+        loaded.geometry.environment.clone(),
+    );
+    let report = on_arm(&choice, common, &held, &environment, &start, |arm| {
+        exec::run(&mut loaded, arm, &options)
+    })?;
     let warnings = if loaded.warnings.is_empty() {
         String::new()
     } else {
@@ -180,9 +259,10 @@ pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Resul
 
 /// `apo replay DEMO …`.
 pub fn replay(demo: &Path, guard: f64, common: &Common) -> miette::Result<Output> {
-    if let Err(output) = check_arm(common.arm) {
-        return Ok(output);
-    }
+    let choice = match check_arm(common.arm) {
+        Ok(choice) => choice,
+        Err(output) => return Ok(output),
+    };
     let offset = match perturbation(common.perturb, common.seed) {
         Ok(offset) => offset,
         Err(output) => return Ok(output),
@@ -194,6 +274,13 @@ pub fn replay(demo: &Path, guard: f64, common: &Common) -> miette::Result<Output
         trace: common.trace.is_some(),
         ..replay::ReplayOptions::default()
     };
-    let report = demonstration.run_sim(&options, SimSettings::default())?;
+    let start = demonstration.start(&offset);
+    let (held, environment) = (
+        demonstration.geometry.held.clone(),
+        demonstration.geometry.environment.clone(),
+    );
+    let report = on_arm(&choice, common, &held, &environment, &start, |arm| {
+        demonstration.run(arm, &options)
+    })?;
     Ok(render_output(&report, common, String::new()))
 }
