@@ -99,7 +99,7 @@ pub enum ArmError {
         help("start the arm's driver (for the simulator: `apo serve-sim PROGRAM --port PORT`) and check `--arm remote:HOST:PORT`")
     )]
     Connect { address: String, reason: String },
-    #[error("the arm at {address} refused the handshake: {reason}")]
+    #[error("the handshake with the arm at {address} failed: {reason}")]
     #[diagnostic(
         code(apo::arm::handshake),
         help("the driver must speak protocol {protocol} in mm, rad, s, N and Nm, in the environment frame (docs/protocol.md); {stop}", protocol = protocol::PROTOCOL)
