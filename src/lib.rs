@@ -11,7 +11,8 @@
 //! program text ──▶ lang (parse, format) ──▶ check (names, units, DOF replay on analysis)
 //! ```
 //!
-//! program ──▶ exec (interpreter, guards, recovery) ──▶ arm (the `Arm` trait; `arm::sim`)
+//! program ──▶ exec (interpreter, guards, recovery) ──▶ arm (the `Arm` trait; `arm::sim`;
+//! `arm::remote` over TCP, served by `arm::server`)
 //!
 //! `synth` builds the shipped example tasks, `plot` draws figures, `json` holds the shared
 //! output shapes, `cli` is the command line.

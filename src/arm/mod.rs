@@ -1,6 +1,7 @@
 //! The backend an interpreter drives (DESIGN §7): one hybrid motion command per control period,
 //! answered by one measurement. The trait is shaped as a request/reply per period so that a
-//! remote arm (newline-delimited JSON over TCP) can implement it with one message each way.
+//! remote arm (newline-delimited JSON over TCP, [`remote`], [`protocol`], docs/protocol.md)
+//! implements it with one message each way.
 //!
 //! Conventions: the environment object's frame, millimetres, radians, seconds, newtons and
 //! newton-metres. The measured wrench is the *contact* wrench on the held object (the sum of the
