@@ -101,7 +101,16 @@ fn same_both_ways(server: &SimServer, args: &[&str], name: &str) -> serde_json::
         let trace = dir.join(format!("{}.csv", arm.replace(':', "_")));
         let mut all: Vec<&str> = args.to_vec();
         let trace_text = trace.display().to_string();
-        all.extend(["--json", "--arm", arm, "--trace", &trace_text]);
+        // A generous deadline: the test machine may be loaded (the default is tested below).
+        all.extend([
+            "--json",
+            "--arm",
+            arm,
+            "--trace",
+            &trace_text,
+            "--arm-timeout",
+            "10000",
+        ]);
         let out = apo(&all);
         let json: serde_json::Value = serde_json::from_str(&text(&out.stdout))
             .unwrap_or_else(|e| panic!("{e}: {} {}", text(&out.stdout), text(&out.stderr)));
@@ -265,7 +274,8 @@ fn render(error: &dyn miette::Diagnostic, address: &str) -> String {
     out.replace(address, "ADDR")
 }
 
-const TIMEOUT_MS: u64 = 200;
+/// Only the stalling arm is ever waited for this long.
+const TIMEOUT_MS: u64 = 500;
 
 /// The box-corner program run through the library on a test arm with `fault`: the typed
 /// error, and what the arm received.
@@ -373,7 +383,7 @@ fn a_reply_past_its_deadline_is_diagnosed_and_the_arm_stopped() {
     assert!(matches!(
         error,
         ArmError::Timeout {
-            timeout_ms: 200,
+            timeout_ms: 500,
             ..
         }
     ));
@@ -433,6 +443,18 @@ fn a_refused_connection_is_diagnosed() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("apo::arm::connect"), "{stderr}");
     assert!(stderr.contains("apo serve-sim"), "{stderr}");
+}
+
+#[test]
+fn the_default_deadline_is_ten_periods_and_at_least_100_ms() {
+    let default = RemoteSettings::default();
+    assert_eq!(default.reply_timeout(1e-3), Duration::from_millis(100));
+    assert_eq!(default.reply_timeout(0.05), Duration::from_millis(500));
+    let set = RemoteSettings {
+        timeout: Some(Duration::from_millis(20)),
+        ..default
+    };
+    assert_eq!(set.reply_timeout(0.05), Duration::from_millis(20));
 }
 
 #[test]
