@@ -105,3 +105,22 @@ pub trait Arm {
     /// Whether the arm has been stopped and not commanded since.
     fn is_stopped(&self) -> bool;
 }
+
+/// A borrowed arm is an arm (so that an [`crate::exec::Execution`] can own or borrow one).
+impl<T: Arm + ?Sized> Arm for &mut T {
+    fn period(&self) -> f64 {
+        (**self).period()
+    }
+    fn measure(&mut self) -> Result<Measurement, ArmError> {
+        (**self).measure()
+    }
+    fn command(&mut self, command: &HybridCommand) -> Result<Measurement, ArmError> {
+        (**self).command(command)
+    }
+    fn stop(&mut self) -> Result<(), ArmError> {
+        (**self).stop()
+    }
+    fn is_stopped(&self) -> bool {
+        (**self).is_stopped()
+    }
+}

@@ -27,6 +27,7 @@ pub mod recovery;
 pub mod replay;
 pub mod verify;
 
+use std::borrow::BorrowMut;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -283,6 +284,11 @@ impl LoadedProgram {
         })
     }
 
+    /// The skills the program can call: the stdlib's, then its own.
+    pub fn skills(&self) -> &[SkillInfo] {
+        &self.skills
+    }
+
     /// The pose of the task's `from` state.
     pub fn start_pose(&self, task: &TaskDecl) -> Result<Pose, ExecError> {
         self.states
@@ -463,84 +469,240 @@ pub fn run(
     arm: &mut dyn Arm,
     options: &RunOptions,
 ) -> Result<RunReport, ExecError> {
-    let task = program.task(options.task.as_deref())?.clone();
-    let skills_owned = program.skills.clone();
-    let skills = Skills::new(skills_owned.iter());
-    let mut guards = Vec::new();
-    let mut on_error = None;
-    let mut statements = Vec::new();
-    for item in task.body.items() {
-        match item {
-            TaskItem::Guard(guard) => guards.push(BoundGuard {
-                condition: bind::bind_condition(&guard.condition, &HashMap::new())?,
-                kind: match &guard.action {
-                    GuardAction::Abort(text) => GuardKind::Abort(text.value.clone()),
-                    GuardAction::Recover { body, .. } => {
-                        GuardKind::Recover(body.items().cloned().collect())
-                    }
-                },
-                span: guard.span,
-            }),
-            TaskItem::OnError(handler) => on_error = Some(handler.body.items().cloned().collect()),
-            TaskItem::Statement(statement) => statements.push(statement.clone()),
+    let mut execution = Execution::new(program, arm, options)?;
+    while execution.step()?.is_some() {}
+    execution.finish()
+}
+
+/// A task run one statement at a time (what [`run`] loops over, and what the REPL steps).
+///
+/// `P` is the program, owned or borrowed (`LoadedProgram` or `&mut LoadedProgram`), `A` the arm
+/// (`SimArm`, or `&mut dyn Arm`).
+pub struct Execution<P, A> {
+    program: P,
+    arm: A,
+    options: RunOptions,
+    skills: Vec<SkillInfo>,
+    guards: Vec<BoundGuard>,
+    on_error: Option<Vec<Statement>>,
+    statements: Vec<Statement>,
+    /// The index of the next statement to run.
+    next: usize,
+    start_time: f64,
+    trace: Vec<TraceRow>,
+    report: RunReport,
+}
+
+impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
+    /// Prepares the task `options.task` (default: the first) of `program`; `arm` must already
+    /// hold the object at the task's start.
+    pub fn new(mut program: P, mut arm: A, options: &RunOptions) -> Result<Self, ExecError> {
+        let loaded = program.borrow_mut();
+        let task = loaded.task(options.task.as_deref())?.clone();
+        let mut guards = Vec::new();
+        let mut on_error = None;
+        let mut statements = Vec::new();
+        for item in task.body.items() {
+            match item {
+                TaskItem::Guard(guard) => guards.push(BoundGuard {
+                    condition: bind::bind_condition(&guard.condition, &HashMap::new())?,
+                    kind: match &guard.action {
+                        GuardAction::Abort(text) => GuardKind::Abort(text.value.clone()),
+                        GuardAction::Recover { body, .. } => {
+                            GuardKind::Recover(body.items().cloned().collect())
+                        }
+                    },
+                    span: guard.span,
+                }),
+                TaskItem::OnError(handler) => {
+                    on_error = Some(handler.body.items().cloned().collect())
+                }
+                TaskItem::Statement(statement) => statements.push(statement.clone()),
+            }
+        }
+        let skills = loaded.skills.clone();
+        let start_time = arm.measure()?.time;
+        Ok(Execution {
+            program,
+            arm,
+            options: options.clone(),
+            skills,
+            guards,
+            on_error,
+            statements,
+            next: 0,
+            start_time,
+            trace: Vec::new(),
+            report: RunReport {
+                success: true,
+                final_state: task.from.text.clone(),
+                statements: Vec::new(),
+                duration: 0.0,
+                failure: None,
+                stopped: false,
+                trace: Vec::new(),
+            },
+        })
+    }
+
+    /// Runs the next statement; `None` when the task has ended (every statement ran, or one
+    /// failed). A failure stops the arm and is kept in [`Execution::report`]; the last
+    /// statement's success stops it too.
+    pub fn step(&mut self) -> Result<Option<StatementReport>, ExecError> {
+        if self.finished() {
+            return Ok(None);
+        }
+        let index = self.next;
+        let statement = self.statements[index].clone();
+        let mut on_error = self.on_error.take();
+        let (report, failure) = self.execute(&statement, index, &mut on_error, true)?;
+        self.on_error = on_error;
+        self.next += 1;
+        self.report.statements.push(report.clone());
+        if let Some(problem) = failure {
+            self.arm.stop()?;
+            self.report.success = false;
+            self.report.failure = Some(problem.in_file(&self.program.borrow().file));
+        } else {
+            if let Some(target) = statement.target() {
+                self.report.final_state = target.text.clone();
+            }
+            if self.next == self.statements.len() {
+                self.arm.stop()?;
+            }
+        }
+        Ok(Some(report))
+    }
+
+    /// Runs a statement that is not part of the task (typed in the REPL, parsed from `file`)
+    /// from where the arm is, under the task's guards and with its `on error` block (which stays
+    /// available to the task). Returns its report and, when it failed, the diagnostic (the arm
+    /// is then stopped). A reached `-> state` becomes the current state. Adds no trace rows.
+    pub fn run_statement(
+        &mut self,
+        statement: &Statement,
+        file: &SourceFile,
+    ) -> Result<(StatementReport, Option<Problem>), ExecError> {
+        let mut on_error = self.on_error.clone();
+        let (report, failure) = self.execute(statement, self.next, &mut on_error, false)?;
+        match failure {
+            Some(problem) => {
+                self.arm.stop()?;
+                Ok((report, Some(problem.in_file(file))))
+            }
+            None => {
+                if let Some(target) = statement.target() {
+                    self.report.final_state = target.text.clone();
+                }
+                Ok((report, None))
+            }
         }
     }
-    let start_time = arm.measure()?.time;
-    let mut interpreter = Interpreter {
-        program,
-        arm,
-        skills,
-        guards,
-        options: options.clone(),
-        statement: 0,
-        max_force: 0.0,
-        trace: Vec::new(),
-    };
-    let mut report = RunReport {
-        success: true,
-        final_state: task.from.text.clone(),
-        statements: Vec::new(),
-        duration: 0.0,
-        failure: None,
-        stopped: false,
-        trace: Vec::new(),
-    };
-    let mut on_error: Option<Vec<Statement>> = on_error;
-    for (index, statement) in statements.iter().enumerate() {
-        interpreter.statement = index;
-        interpreter.max_force = 0.0;
-        let began = interpreter.arm.measure()?.time;
-        let result = interpreter.statement_with_recovery(statement, &mut on_error)?;
+
+    /// One statement with every recovery the task allows: its report and its failure, if any.
+    fn execute(
+        &mut self,
+        statement: &Statement,
+        index: usize,
+        on_error: &mut Option<Vec<Statement>>,
+        trace: bool,
+    ) -> Result<(StatementReport, Option<Problem>), ExecError> {
+        let mut interpreter = Interpreter {
+            program: self.program.borrow_mut(),
+            arm: &mut self.arm,
+            skills: Skills::new(self.skills.iter()),
+            guards: std::mem::take(&mut self.guards),
+            options: RunOptions {
+                trace: self.options.trace && trace,
+                ..self.options.clone()
+            },
+            statement: index,
+            max_force: 0.0,
+            trace: std::mem::take(&mut self.trace),
+        };
+        let result = (|| {
+            let began = interpreter.arm.measure()?.time;
+            let result = interpreter.statement_with_recovery(statement, on_error)?;
+            let ended = interpreter.arm.measure()?.time;
+            Ok::<_, ExecError>((result, ended - began))
+        })();
+        let Interpreter {
+            guards,
+            trace: rows,
+            max_force,
+            ..
+        } = interpreter;
+        self.guards = guards;
+        self.trace = rows;
+        let (result, time) = result?;
         let (outcome, recovery, failure) = match result {
             Ok((outcome, recovery)) => (outcome, recovery, None),
             Err(problem) => (Outcome::Failed, None, Some(problem)),
         };
-        let ended = interpreter.arm.measure()?.time;
-        report.statements.push(StatementReport {
+        let report = StatementReport {
             statement: statement_kind(statement),
             outcome,
-            time: ended - began,
-            max_force: interpreter.max_force,
+            time,
+            max_force,
             target: statement.target().map(|t| t.text.clone()),
             recovery,
-        });
-        if let Some(problem) = failure {
-            interpreter.arm.stop()?;
-            report.success = false;
-            report.failure = Some(problem.in_file(&interpreter.program.file));
-            break;
-        }
-        if let Some(target) = statement.target() {
-            report.final_state = target.text.clone();
-        }
+        };
+        Ok((report, failure))
     }
-    if report.success {
-        interpreter.arm.stop()?;
+
+    /// Whether the task has ended: every statement ran, or one failed.
+    pub fn finished(&self) -> bool {
+        !self.report.success || self.next >= self.statements.len()
     }
-    report.stopped = interpreter.arm.is_stopped();
-    report.duration = interpreter.arm.measure()?.time - start_time;
-    report.trace = std::mem::take(&mut interpreter.trace);
-    Ok(report)
+
+    /// The task's statements, in order.
+    pub fn statements(&self) -> &[Statement] {
+        &self.statements
+    }
+
+    /// The index of the next statement to run (the number of statements run so far).
+    pub fn next_index(&self) -> usize {
+        self.next
+    }
+
+    /// The run so far: the statements run, the current state (the last `-> state` reached, or
+    /// the task's `from`), and the failure if there was one. `duration`, `stopped` and `trace`
+    /// are filled in by [`Execution::finish`].
+    pub fn report(&self) -> &RunReport {
+        &self.report
+    }
+
+    pub fn program(&self) -> &LoadedProgram {
+        self.program.borrow()
+    }
+
+    pub fn program_mut(&mut self) -> &mut LoadedProgram {
+        self.program.borrow_mut()
+    }
+
+    pub fn arm(&self) -> &A {
+        &self.arm
+    }
+
+    pub fn arm_mut(&mut self) -> &mut A {
+        &mut self.arm
+    }
+
+    /// The program and the arm back.
+    pub fn into_parts(self) -> (P, A) {
+        (self.program, self.arm)
+    }
+
+    /// The report of the run (stopping the arm if the task had no statement to run).
+    pub fn finish(mut self) -> Result<RunReport, ExecError> {
+        if self.report.success && self.statements.is_empty() {
+            self.arm.stop()?;
+        }
+        self.report.stopped = self.arm.is_stopped();
+        self.report.duration = self.arm.measure()?.time - self.start_time;
+        self.report.trace = std::mem::take(&mut self.trace);
+        Ok(self.report)
+    }
 }
 
 fn statement_kind(statement: &Statement) -> String {
