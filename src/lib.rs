@@ -32,5 +32,6 @@ pub mod lang;
 pub mod observe;
 pub mod plot;
 pub mod recognize;
+pub mod repl;
 pub mod solver;
 pub mod synth;

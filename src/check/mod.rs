@@ -257,6 +257,50 @@ pub fn check_parsed(
     problems
 }
 
+/// Checks a task that is not part of `program` (the REPL wraps each typed statement in one,
+/// starting at the current state) against `program`'s states and skills: names, types, units,
+/// guard thresholds and the DOF replay from `task.from`, as `apo check` checks a task. A call
+/// without `-> target` has its `requires` contracts checked on the source state. Problems point
+/// into `file`, the task's text.
+pub fn check_task_against(
+    file: &SourceFile,
+    task: &TaskDecl,
+    program: &Program,
+    program_file: &SourceFile,
+    geometry: Option<&mut dyn StateGeometry>,
+) -> Report {
+    let library = stdlib();
+    let mut problems = Vec::new();
+    let mut sink = Sink {
+        file,
+        problems: &mut problems,
+    };
+    let states: HashMap<&str, &StateDecl> = program
+        .states()
+        .map(|state| (state.name.text.as_str(), state))
+        .collect();
+    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let own: Vec<SkillInfo> = program
+        .skills()
+        .map(|decl| SkillInfo::new(decl, program_file, false))
+        .collect();
+    let registry = Registry::new(library.skills.iter().chain(own.iter()));
+    let context = StatementContext {
+        registry: &registry,
+        states: Some(&state_names),
+    };
+    if !state_names.contains(&task.from.text) {
+        sink.push(unknown_state(&task.from, &state_names));
+    }
+    check_task(&mut sink, &context, task, &mut HashSet::new());
+    let mut replay = Replay::new(sink, &registry, states, geometry);
+    replay.requires_without_target = true;
+    replay.task(task);
+    let mut report = Report { problems };
+    report.sort();
+    report
+}
+
 fn check_header(sink: &mut Sink, program: &Program, scene: Option<&SceneInfo>) {
     let scenes: Vec<&SceneDecl> = program
         .items()

@@ -407,6 +407,9 @@ pub struct Replay<'a, 's, 'g> {
     pub states: HashMap<&'a str, &'a StateDecl>,
     /// `None` when no geometry is available: the DOF replay is skipped.
     pub geometry: Option<&'g mut dyn StateGeometry>,
+    /// Check the `requires` contracts of a call without `-> target` on its source state (the
+    /// REPL's ad-hoc statements); `apo check` checks contracts only between two states.
+    pub requires_without_target: bool,
     facts: HashMap<String, Option<Rc<StateFacts>>>,
 }
 
@@ -422,6 +425,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             registry,
             states,
             geometry,
+            requires_without_target: false,
             facts: HashMap::new(),
         }
     }
@@ -596,8 +600,12 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                         never = Some((span, "this `until` condition can never hold"));
                     }
                 }
-                if let (Some(source), Some(target)) = (source, call.target.as_ref()) {
-                    self.contracts(&binding, source, target);
+                match (source, call.target.as_ref()) {
+                    (Some(source), Some(target)) => self.contracts(&binding, source, Some(target)),
+                    (Some(source), None) if self.requires_without_target => {
+                        self.contracts(&binding, source, None)
+                    }
+                    _ => {}
                 }
                 never
             }
@@ -654,25 +662,34 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         );
     }
 
-    /// Evaluates the contracts of a call between its source and target states.
-    fn contracts(&mut self, binding: &Binding<'a>, source: &'a Name, target: &'a Name) {
+    /// Evaluates the contracts of a call between its source and target states; without a
+    /// target only the `requires` contracts (on the source state).
+    fn contracts(&mut self, binding: &Binding<'a>, source: &'a Name, target: Option<&'a Name>) {
         if self.geometry.is_none() || binding.skill.decl.contracts.lines.is_empty() {
             return;
         }
-        let (Some(source_facts), Some(target_facts)) =
-            (self.facts(&source.text), self.facts(&target.text))
-        else {
+        let Some(source_facts) = self.facts(&source.text) else {
             return;
+        };
+        let target_facts = match target {
+            Some(target) => match self.facts(&target.text) {
+                Some(facts) => facts,
+                None => return,
+            },
+            None => source_facts.clone(),
         };
         let source_named = NamedFacts {
             name: &source.text,
             facts: &source_facts,
         };
         let target_named = NamedFacts {
-            name: &target.text,
+            name: target.map_or(source.text.as_str(), |t| t.text.as_str()),
             facts: &target_facts,
         };
         for contract in binding.skill.decl.contracts.items() {
+            if target.is_none() && contract.kind == ContractKind::Ensures {
+                continue;
+            }
             let holds = contracts::evaluate(
                 &contract.predicate,
                 contract.kind,
@@ -719,17 +736,19 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                     format!("source {}", describe_indices(source_named)),
                 ),
                 ContractKind::Ensures => (
-                    target.span,
+                    target.map_or(source.span, |t| t.span),
                     format!("target {}", describe_indices(target_named)),
                 ),
+            };
+            let states = match target {
+                Some(target) => format!("from `{}` to `{}`", source.text, target.text),
+                None => format!("from `{}`", source.text),
             };
             let mut problem = Problem::error(
                 codes::CONTRACT,
                 format!(
-                    "`{}` from `{}` to `{}` breaks `{keyword} {}`",
+                    "`{}` {states} breaks `{keyword} {}`",
                     call.name.text,
-                    source.text,
-                    target.text,
                     format_predicate(&contract.predicate)
                 ),
             )

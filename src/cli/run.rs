@@ -84,20 +84,8 @@ fn write_trace(path: Option<&Path>, rows: &[exec::TraceRow]) -> Result<(), Outpu
 fn summary(report: &RunReport) -> String {
     let mut out = String::new();
     for (i, s) in report.statements.iter().enumerate() {
-        out.push_str(&format!(
-            "{:>2} {:<16} {:<9} {:>7.3} s  max {:>6.2} N{}{}\n",
-            i + 1,
-            s.statement,
-            format!("{:?}", s.outcome).to_lowercase(),
-            s.time,
-            s.max_force,
-            s.target
-                .as_ref()
-                .map_or(String::new(), |t| format!("  -> {t}")),
-            s.recovery
-                .as_ref()
-                .map_or(String::new(), |r| format!("  ({r})")),
-        ));
+        out.push_str(&s.summary_line(&(i + 1).to_string()));
+        out.push('\n');
     }
     out.push_str(&format!(
         "{} in {:.3} s, final state `{}`\n",

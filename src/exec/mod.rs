@@ -192,6 +192,8 @@ pub struct LoadedProgram {
     pub path: PathBuf,
     pub file: SourceFile,
     pub program: Program,
+    /// The scene file the program names (resolved against the program's directory).
+    pub scene_path: PathBuf,
     /// The checker's warnings.
     pub warnings: Report,
     pub geometry: Geometry,
@@ -232,7 +234,8 @@ impl LoadedProgram {
                 path: path.to_path_buf(),
             })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let scene = Scene::load(&base.join(&scene_decl.path.value), tolerance)?;
+        let scene_path = base.join(&scene_decl.path.value);
+        let scene = Scene::load(&scene_path, tolerance)?;
         let mut geometry = Geometry::of_scene(&scene)?;
         let mut states = HashMap::new();
         for decl in program.states() {
@@ -259,6 +262,7 @@ impl LoadedProgram {
             path: path.to_path_buf(),
             file,
             program,
+            scene_path,
             warnings: checked.report,
             geometry,
             states,
@@ -325,6 +329,26 @@ pub struct StatementReport {
     /// What recovered it, when it was recovered.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recovery: Option<String>,
+}
+
+impl StatementReport {
+    /// One line of a run's summary: `label` (the statement's number), kind, outcome, time,
+    /// largest force, target and recovery.
+    pub fn summary_line(&self, label: &str) -> String {
+        format!(
+            "{label:>2} {:<16} {:<9} {:>7.3} s  max {:>6.2} N{}{}",
+            self.statement,
+            format!("{:?}", self.outcome).to_lowercase(),
+            self.time,
+            self.max_force,
+            self.target
+                .as_ref()
+                .map_or(String::new(), |t| format!("  -> {t}")),
+            self.recovery
+                .as_ref()
+                .map_or(String::new(), |r| format!("  ({r})")),
+        )
+    }
 }
 
 /// One control period of the trace.

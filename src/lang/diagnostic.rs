@@ -208,17 +208,9 @@ impl Report {
     }
     /// Renders every problem without colour, 100 columns wide, followed by a summary line.
     pub fn render(&self) -> String {
-        let handler = GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor())
-            .with_width(100)
-            .with_links(false);
         let mut out = String::new();
         for problem in &self.problems {
-            // Rendering into a String cannot fail except on a formatter error, which a String
-            // never raises; fall back to the plain message if it ever does.
-            if handler.render_report(&mut out, problem).is_err() {
-                out.push_str(&problem.message);
-                out.push('\n');
-            }
+            out.push_str(&render_diagnostic(problem));
         }
         let errors = self.errors().count();
         let warnings = self.warnings().count();
@@ -229,4 +221,19 @@ impl Report {
         ));
         out
     }
+}
+
+/// Renders one diagnostic as [`Report::render`] does (no colour, 100 columns wide).
+pub fn render_diagnostic(diagnostic: &dyn Diagnostic) -> String {
+    let handler = GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor())
+        .with_width(100)
+        .with_links(false);
+    let mut out = String::new();
+    // Rendering into a String cannot fail except on a formatter error, which a String never
+    // raises; fall back to the plain message if it ever does.
+    if handler.render_report(&mut out, diagnostic).is_err() {
+        out.push_str(&diagnostic.to_string());
+        out.push('\n');
+    }
+    out
 }
