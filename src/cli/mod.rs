@@ -1,9 +1,11 @@
 //! The command line: one subcommand per pipeline entry point. Commands return their output as
-//! text so that tests can read it; only `main` prints.
+//! text so that tests can read it; only `main` prints, except `repl`, which is interactive and
+//! reads and writes the terminal itself.
 
 mod analyze;
 mod compile;
 mod example;
+pub mod repl;
 mod run;
 mod skill;
 
@@ -106,6 +108,18 @@ pub enum Command {
         guard: f64,
         #[command(flatten)]
         common: RunArgs,
+    },
+    /// Step through a program's task on an arm, looking at contacts, DOFs and the wrench; typed
+    /// statements are checked from the current state and run at once (docs/repl.md).
+    Repl {
+        /// The program file (`*.skill`) to load; `load PROGRAM` loads one later.
+        program: Option<PathBuf>,
+        /// The arm: `sim`.
+        #[arg(long, default_value = "sim")]
+        arm: String,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
     },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
@@ -221,5 +235,10 @@ pub fn run(cli: Cli) -> miette::Result<Output> {
             guard,
             common,
         } => run::replay(&demo, guard, &common.common())?,
+        Command::Repl {
+            program,
+            arm,
+            tolerance,
+        } => repl::run(program.as_deref(), &arm, tolerance),
     })
 }

@@ -8,7 +8,7 @@ use crate::exec::{self, replay, LoadedProgram, Perturbation, RunOptions, RunRepo
 use crate::lang::Report;
 
 /// Which arm to run on.
-fn check_arm(arm: &str) -> Result<(), Output> {
+pub(super) fn check_arm(arm: &str) -> Result<(), Output> {
     if arm == "sim" {
         Ok(())
     } else {

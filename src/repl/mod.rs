@@ -95,6 +95,11 @@ impl Session {
         }
     }
 
+    /// Drops an unfinished statement.
+    pub fn cancel(&mut self) {
+        self.pending.clear();
+    }
+
     /// Whether the last line left a statement unfinished.
     pub fn is_pending(&self) -> bool {
         !self.pending.is_empty()
