@@ -178,6 +178,13 @@ fn a_typed_statement_that_breaks_its_contract_is_rejected_and_the_session_goes_o
     );
     assert!(say(&mut s, "trace").starts_with("no statement has run yet"));
     assert!(say(&mut s, "step").contains(" 1 make_contact     reached"));
+    // A typed statement that fails when it runs shows the interpreter's diagnostic; the task
+    // is not ended by it.
+    let failed = say(&mut s, "abort \"stop here\"");
+    assert!(failed.starts_with(" * abort            failed"), "{failed}");
+    assert!(failed.contains("the task aborted: stop here"), "{failed}");
+    assert!(failed.contains("<repl>:3:3"), "{failed}");
+    assert!(say(&mut s, "step").contains(" 2 make_contact     reached"));
 }
 
 #[test]
