@@ -1,9 +1,11 @@
 //! The command line: one subcommand per pipeline entry point. Commands return their output as
-//! text so that tests can read it; only `main` prints.
+//! text so that tests can read it; only `main` prints, except `repl`, which is interactive and
+//! reads and writes the terminal itself.
 
 mod analyze;
 mod compile;
 mod example;
+pub mod repl;
 mod run;
 mod serve_sim;
 mod skill;
@@ -124,6 +126,18 @@ pub enum Command {
         /// The TCP port (0: any free port, printed on the first line).
         #[arg(long, default_value_t = 7070)]
         port: u16,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
+    /// Step through a program's task on an arm, looking at contacts, DOFs and the wrench; typed
+    /// statements are checked from the current state and run at once (docs/repl.md).
+    Repl {
+        /// The program file (`*.skill`) to load; `load PROGRAM` loads one later.
+        program: Option<PathBuf>,
+        /// The arm: `sim`.
+        #[arg(long, default_value = "sim")]
+        arm: String,
         /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
@@ -259,5 +273,10 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             port,
             tolerance,
         } => serve_sim::serve(&source, task.as_deref(), &host, port, tolerance, live)?,
+        Command::Repl {
+            program,
+            arm,
+            tolerance,
+        } => repl::run(program.as_deref(), &arm, tolerance),
     })
 }
