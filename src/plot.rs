@@ -184,3 +184,91 @@ pub fn dof_timeline(recognition: &Recognition, title: &str) -> Result<String, Pl
     }
     Ok(svg)
 }
+
+/// One statement of a run, for the force plot: when it began (s) and its label.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatementMark {
+    pub start: f64,
+    pub label: String,
+}
+
+/// The contact force against time of a run (`|f|` and its components, N) as an SVG document,
+/// with a vertical line and the statement's label where each statement begins.
+pub fn force_timeline(
+    times: &[f64],
+    forces: &[[f64; 3]],
+    marks: &[StatementMark],
+    title: &str,
+) -> Result<String, PlotError> {
+    let end = times.last().copied().unwrap_or(1.0).max(1e-3);
+    let magnitude: Vec<f64> = forces
+        .iter()
+        .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
+        .collect();
+    let top = magnitude.iter().copied().fold(1.0, f64::max) * 1.15;
+    let bottom = forces
+        .iter()
+        .flat_map(|f| f.iter().copied())
+        .fold(0.0, f64::min)
+        * 1.15;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(fail)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..end, bottom..top)
+            .map_err(fail)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("contact force (N)")
+            .draw()
+            .map_err(fail)?;
+        let series = |values: Vec<f64>| times.iter().copied().zip(values).collect::<Vec<_>>();
+        for (values, colour, name) in [
+            (magnitude.clone(), BLACK, "|f|"),
+            (forces.iter().map(|f| f[0]).collect(), RED, "fx"),
+            (forces.iter().map(|f| f[1]).collect(), GREEN, "fy"),
+            (forces.iter().map(|f| f[2]).collect(), BLUE, "fz"),
+        ] {
+            let width = if name == "|f|" { 2 } else { 1 };
+            chart
+                .draw_series(LineSeries::new(series(values), colour.stroke_width(width)))
+                .map_err(fail)?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(width))
+                });
+        }
+        for (i, mark) in marks.iter().enumerate() {
+            chart
+                .draw_series(LineSeries::new(
+                    [(mark.start, bottom), (mark.start, top)],
+                    BLACK.mix(0.3).stroke_width(1),
+                ))
+                .map_err(fail)?;
+            // Labels alternate in height so that short statements stay readable.
+            let y = top - (top - bottom) * (0.04 + 0.05 * (i % 2) as f64);
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{} {}", i + 1, mark.label),
+                    (mark.start, y),
+                    ("sans-serif", 12),
+                )))
+                .map_err(fail)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .draw()
+            .map_err(fail)?;
+        root.present().map_err(fail)?;
+    }
+    Ok(svg)
+}

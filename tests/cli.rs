@@ -234,3 +234,51 @@ fn the_readable_report_is_stable() {
         .expect("arguments parse");
     insta::assert_snapshot!(apo::cli::run(cli).expect("analysis succeeds").stdout);
 }
+
+#[test]
+fn the_demo_compiles_checks_runs_and_plots_a_shipped_example() {
+    let dir = std::env::temp_dir().join(format!("apo-demo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_apo"))
+        .args(["demo", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("apo runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for step in [
+        "1. demonstration",
+        "2. compile",
+        "3. check",
+        "4. run in the simulator",
+        "success in",
+    ] {
+        assert!(stdout.contains(step), "{step}: {stdout}");
+    }
+    // The program is the compiled t-slot task, canonical and checked.
+    let program = std::fs::read_to_string(dir.join("program.skill")).expect("program");
+    assert!(
+        program.contains("slide dir") && program.contains("precise"),
+        "{program}"
+    );
+    // The force plot marks every statement of the run.
+    let svg = std::fs::read_to_string(dir.join("force.svg")).expect("force plot");
+    assert!(svg.starts_with("<svg"));
+    for label in [
+        "1 make_contact",
+        "2 slide",
+        "3 move_precise",
+        "4 make_contact",
+    ] {
+        assert!(svg.contains(label), "{label}");
+    }
+    let trace = std::fs::read_to_string(dir.join("trace.csv")).expect("trace");
+    assert!(trace.lines().count() > 1000);
+    assert!(dir.join("timeline.svg").exists() && dir.join("report.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -4,6 +4,7 @@
 
 mod analyze;
 mod compile;
+mod demo;
 mod example;
 pub mod repl;
 mod run;
@@ -142,6 +143,16 @@ pub enum Command {
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
+    /// The whole pipeline on a shipped example: write its demonstration, compile it into a
+    /// checked program, run it in the simulator, and plot the force against time.
+    Demo {
+        /// The shipped example (see `apo example`).
+        #[arg(long, default_value = "t-slot")]
+        example: String,
+        /// The directory the demonstration, program, report, trace and plots go to.
+        #[arg(long, short, default_value = "apo-demo")]
+        out: PathBuf,
+    },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
         /// The program file (`*.skill`).
@@ -273,6 +284,7 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             port,
             tolerance,
         } => serve_sim::serve(&source, task.as_deref(), &host, port, tolerance, live)?,
+        Command::Demo { example, out } => demo::run(&example, &out)?,
         Command::Repl {
             program,
             arm,
