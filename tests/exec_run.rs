@@ -163,3 +163,36 @@ fn the_compiled_shipped_examples_run_to_success() {
         );
     }
 }
+
+#[test]
+fn the_papers_peg_in_hole_program_runs_to_the_seated_state_on_the_real_models() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/peg_in_hole.skill");
+    let (report, arm) = run(&path, Perturbation::NONE);
+    assert!(report.success, "{:?}", report.failure);
+    let kinds: Vec<&str> = report
+        .statements
+        .iter()
+        .map(|s| s.statement.as_str())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "make_contact",
+            "slide",
+            "move",
+            "make_contact",
+            "slide_rot",
+            "move_precise",
+            "make_contact"
+        ]
+    );
+    assert!(report
+        .statements
+        .iter()
+        .all(|s| s.outcome == Outcome::Reached));
+    assert_eq!(report.final_state, "seated");
+    // Seated on the slot's floor (y = 0 in the block's frame), upright.
+    let pose = arm.object();
+    assert!(pose.translation.vector.y.abs() < 0.1, "{pose}");
+    assert!(pose.rotation.angle() < 0.01, "{pose}");
+}

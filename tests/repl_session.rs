@@ -91,28 +91,20 @@ fn peg_in_hole_steps_to_the_first_contact_and_shows_what_the_robot_knows() {
 }
 
 #[test]
-fn peg_in_hole_continues_through_the_turn_and_shows_where_the_insertion_stops() {
-    // The simulator runs the first five statements of the paper's task, through the rocking
-    // turn onto the singular `entering` state; the zero-clearance precise insertion does not
-    // succeed yet (issue 5). The session shows the failure as a diagnostic and goes on.
+fn peg_in_hole_continues_to_the_seated_state() {
     let mut s = session(&root().join("examples/peg_in_hole.skill"));
     let step = say(&mut s, "step");
     assert!(step.contains("-> corner_on_tower"), "{step}");
     let ran = say(&mut s, "continue");
-    for (i, statement) in ["slide", "move", "make_contact", "slide_rot"]
-        .iter()
-        .enumerate()
-    {
-        let line = format!("{:>2} {:<16} reached", i + 2, statement);
-        assert!(ran.contains(&line), "{line}: {ran}");
-    }
-    assert!(ran.contains("state `entering` t(3,0,0) r(3,0,0)"), "{ran}");
-    assert!(ran.contains("apo::run::guard"), "{ran}");
-    assert!(ran.contains("the task failed at statement 6"), "{ran}");
+    assert!(ran.contains("the task is done: 7 statements ran"), "{ran}");
     let state = say(&mut s, "state");
-    assert!(state.starts_with("state `entering`"), "{state}");
-    let wrench = say(&mut s, "wrench");
-    assert!(wrench.contains(" N") && wrench.contains("N·m"), "{wrench}");
+    assert!(state.starts_with("state `seated` t(1,1,1)"), "{state}");
+    assert!(state.contains("at the arm's pose: t(1,1,1)"), "{state}");
+    // Seated: the peg's faces on the hole's, vertices of each on the other, crossing edges.
+    let contacts = contact_kinds(&say(&mut s, "contacts"));
+    for kind in ["VF", "FV", "EE"] {
+        assert!(contacts.iter().any(|k| k == kind), "{kind}: {contacts:?}");
+    }
 }
 
 #[test]

@@ -44,7 +44,7 @@ use crate::check::{check_program, state_pose, AnalysisGeometry, SkillInfo};
 use crate::contact::{self, ContactSettings};
 use crate::dof::DofError;
 use crate::geom::{na, Point, Polyhedron, Pose, Vector};
-use crate::lang::ast::{GuardAction, Program, Span, Statement, TaskDecl, TaskItem};
+use crate::lang::ast::{CompareOp, GuardAction, Program, Span, Statement, TaskDecl, TaskItem};
 use crate::lang::{Problem, Report, SourceFile};
 
 use bind::{Angular, BoundMotion, Cond, Linear, Primitive, Sample, Skills};
@@ -134,6 +134,9 @@ pub struct ExpectedState {
 
 /// How far back (mm) from its start state's declared pose a precise motion aligns the object.
 const ALIGN_LIFT: f64 = 1.0;
+
+/// How many closed-loop steps a precise alignment takes at most.
+const ALIGN_STEPS: usize = 4;
 
 /// The contact tolerance of execution (mm), at most: the scene's tolerance absorbs a tracker's
 /// noise, but an arm's measured pose is exact to a fraction of a millimetre, and a tolerance of
@@ -1115,18 +1118,43 @@ impl Interpreter<'_> {
         let Some(declared) = self.program.states.get(&self.current).map(|s| s.pose) else {
             return Ok(None);
         };
-        // Aligned `ALIGN_LIFT` back from the declared pose, then onto it along the move: the
-        // object leaves the contacts it rests on instead of dragging them.
+        // Off the contacts first (until the wrist's spring is unloaded, so that the object is
+        // where the hand is), then aligned `ALIGN_LIFT` back from the declared pose, then onto
+        // it along the move: the object leaves its contacts instead of dragging them.
         let back = direction.map_or(Vector::zeros(), |d| -d * ALIGN_LIFT);
+        if let Some(up) = direction.map(|d| -d) {
+            let release = BoundMotion {
+                linear: Some(Linear::Velocity {
+                    dir: up,
+                    speed: 2.0,
+                }),
+                press: None,
+                angular: None,
+                until: Some(Cond::Or(vec![
+                    Cond::Compare(bind::Measure::Force(None), CompareOp::Less, 0.05),
+                    Cond::Compare(
+                        bind::Measure::Distance,
+                        CompareOp::Greater,
+                        2.0 * ALIGN_LIFT,
+                    ),
+                ])),
+                precise: true,
+            };
+            if let Some(interrupt) = self.motion(&release, mode)? {
+                return Ok(Some(interrupt));
+            }
+        }
         let above = Pose::from_parts(
             na::Translation3::from(declared.translation.vector + back),
             declared.rotation,
         );
-        for goal in [above, declared] {
+        // Closed loop on the measured object pose: a step that ends with the spring still
+        // loaded leaves the object short of its goal, and the next step takes up the rest.
+        for goal in std::iter::repeat_n(above, ALIGN_STEPS).chain([declared]) {
             let now = self.arm.measure()?.pose;
             let by = goal.translation.vector - now.translation.vector;
             let rotation = (goal.rotation * now.rotation.inverse()).scaled_axis();
-            if by.norm() < 1e-3 && rotation.norm() < 1e-5 {
+            if by.norm() < 1e-4 && rotation.norm() < 1e-6 {
                 continue;
             }
             let motion = BoundMotion {
