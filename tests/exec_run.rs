@@ -91,12 +91,15 @@ fn a_missing_contact_cannot_be_recovered_and_the_arm_stops() {
         problems: vec![failure],
     }
     .render();
+    // Help lines wrap: compare with the whitespace collapsed.
+    let rendered = rendered.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(
         rendered.contains("did not reach `against_wall`"),
         "{rendered}"
     );
     assert!(
-        rendered.contains("an intended contact is missing"),
+        rendered.contains("pressing with 12 N did not seat it")
+            && rendered.contains("an intended contact is missing"),
         "{rendered}"
     );
     assert!(
@@ -127,24 +130,67 @@ fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
     assert!(program_successes >= 19, "program {program_successes}/20");
 }
 
-/// `apo compile`s a shipped example into a scratch directory; returns the program's path.
-fn compiled_example(name: &str) -> PathBuf {
+/// `apo compile`s a demonstration into a scratch directory `name`; returns the program's path.
+fn compiled(name: &str, demo: &Path, extra: &[&str]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("apo-exec-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
     let program = dir.join("program.skill");
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}/scene.toml"));
-    let cli = <apo::cli::Cli as clap::Parser>::try_parse_from([
+    let mut args = vec![
         "apo".to_string(),
         "compile".to_string(),
-        scene.display().to_string(),
+        demo.display().to_string(),
         "-o".to_string(),
         program.display().to_string(),
-    ])
-    .expect("arguments");
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let cli = <apo::cli::Cli as clap::Parser>::try_parse_from(args).expect("arguments");
     let output = apo::cli::run(cli).expect("compiles");
     assert_eq!(output.status, 0, "{}", output.stderr);
     program
+}
+
+/// A shipped example, compiled.
+fn compiled_example(name: &str) -> PathBuf {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/{name}/scene.toml"));
+    compiled(name, &scene, &[])
+}
+
+/// The real recording, compiled at 3 mm.
+fn compiled_real_recording() -> PathBuf {
+    let demo = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/apo-viewer/peg_in_hole.pose.list"
+    ));
+    compiled("real", demo, &["--tolerance", "3"])
+}
+
+#[test]
+fn the_real_recordings_compiled_program_runs_to_the_seated_state() {
+    let (report, _) = run(&compiled_real_recording(), Perturbation::NONE);
+    assert!(report.success, "{:?}", report.failure);
+    let kinds: Vec<&str> = report
+        .statements
+        .iter()
+        .map(|s| s.statement.as_str())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "make_contact",
+            "slide",
+            "move",
+            "make_contact",
+            "slide_rot",
+            "move_precise",
+            "make_contact"
+        ]
+    );
+    assert!(report
+        .statements
+        .iter()
+        .all(|s| s.outcome != Outcome::Failed));
+    assert_eq!(report.final_state, "s7");
 }
 
 #[test]

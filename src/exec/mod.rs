@@ -135,6 +135,11 @@ pub struct ExpectedState {
 /// How far back (mm) from its start state's declared pose a precise motion aligns the object.
 const ALIGN_LIFT: f64 = 1.0;
 
+/// N and s: how hard and how long a part that landed on a corner instead of an edge is pressed
+/// to seat it (below the usual 30 N guard).
+const SEAT_FORCE: f64 = 12.0;
+const SEAT_TIME: f64 = 1.0;
+
 /// How many closed-loop steps a precise alignment takes at most.
 const ALIGN_STEPS: usize = 4;
 
@@ -830,6 +835,18 @@ impl Interpreter<'_> {
                     .map(|t| t.text.clone())
                     .unwrap_or_default();
                 let mut notes = Vec::new();
+                match self.seat(statement, &reached, &target, Mode::Recovering)? {
+                    Some(true) => {
+                        return Ok(Ok((
+                            Outcome::Recovered,
+                            Some("seated by pressing harder".into()),
+                        )))
+                    }
+                    Some(false) => {
+                        notes.push(format!("pressing with {SEAT_FORCE} N did not seat it"))
+                    }
+                    None => {}
+                }
                 match self.separate(&reached, &target)? {
                     Some(Some(problem)) => return Ok(Err(problem)),
                     Some(None) => match self.attempt(statement, Mode::Recovering)? {
@@ -965,6 +982,64 @@ impl Interpreter<'_> {
             }
         }
         Ok(None)
+    }
+
+    /// When the reached contacts all lie on the target's planes but one is missing (a part that
+    /// landed a degree off, on a corner instead of an edge), presses along the statement's last
+    /// direction with [`SEAT_FORCE`] until the target is reached (at most [`SEAT_TIME`]), so
+    /// that the wrist's compliance seats the part. `None`: not that case; else whether it worked.
+    fn seat(
+        &mut self,
+        statement: &Statement,
+        reached: &StateSignature,
+        target: &str,
+        mode: Mode,
+    ) -> Result<Option<bool>, ExecError> {
+        let Some(expected) = self.program.states.get(target).map(|s| s.signature.clone()) else {
+            return Ok(None);
+        };
+        let (_, unintended) = reached.split(&expected, self.program.geometry.tolerance);
+        if !unintended.is_empty() || reached.contacts.contacts.is_empty() {
+            return Ok(None);
+        }
+        let direction = self
+            .skills
+            .expand(statement)?
+            .iter()
+            .rev()
+            .find_map(|p| match p {
+                Primitive::Motion(BoundMotion {
+                    linear: Some(Linear::Velocity { dir, .. }),
+                    ..
+                }) => Some(*dir),
+                _ => None,
+            });
+        let Some(direction) = direction else {
+            return Ok(None);
+        };
+        let press = BoundMotion {
+            linear: None,
+            press: Some((direction, SEAT_FORCE)),
+            angular: None,
+            until: Some(Cond::Compare(
+                bind::Measure::Time,
+                CompareOp::Greater,
+                SEAT_TIME,
+            )),
+            precise: false,
+        };
+        let before = self.target.replace(target.to_string());
+        let interrupted = self.motion(&press, mode)?;
+        self.target = before;
+        if interrupted.is_some() {
+            return Ok(Some(false));
+        }
+        let pose = self.arm.measure()?.pose;
+        let seated = self.reached_target(&pose)?;
+        if seated {
+            self.current = target.to_string();
+        }
+        Ok(Some(seated))
     }
 
     /// The contact recovery of an execution error: `None` when the LP finds no twist,

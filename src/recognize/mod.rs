@@ -293,6 +293,7 @@ pub fn recognize_with_progress(
         .rotation_length
         .unwrap_or_else(|| half_diagonal(&held));
     let metres_per_unit = demonstration.units.in_metres();
+    let first_arrival = steps.first().map(|step| step.arrival_pose);
     let mut transitions = Vec::with_capacity(steps.len());
     for step in steps {
         let (source, target) = (&states[step.from], &states[step.to]);
@@ -332,11 +333,13 @@ pub fn recognize_with_progress(
         });
     }
 
-    start_at_approach(
-        &mut states,
-        &transitions,
-        settings.approach_mm * 1e-3 / metres_per_unit,
-    );
+    let approach = settings.approach_mm * 1e-3 / metres_per_unit;
+    if let (Some(first), Some(arrival)) = (segments.first(), first_arrival) {
+        let poses: Vec<&Pose> = (first.first..=first.last)
+            .map(|i| &frames[i].held_in_environment)
+            .collect();
+        start_at_approach(&mut states, &mut transitions, &poses, &arrival, approach);
+    }
     Ok(Recognition {
         frames: frames.len(),
         states,
@@ -346,21 +349,40 @@ pub fn recognize_with_progress(
 }
 
 /// A program that starts in free space with a make-contact starts `approach` (scene units) back
-/// along its direction from the first contact state's pose, in that state's orientation: the
-/// demonstrator's free motion also turns the part, which a translating make-contact does not.
-fn start_at_approach(states: &mut [State], transitions: &[Transition], approach: f64) {
-    let Some(first) = transitions.first() else {
-        return;
-    };
-    let Some(direction) = first.parameters.direction else {
+/// from the first contact state's pose, in that state's orientation: the demonstrator's free
+/// motion also turns the part, which a translating make-contact does not. The direction is the
+/// demonstrated final approach: the chord from the last free frame (of `free_poses`, observed)
+/// at least `approach` from the `arrival` pose to it — the average over the whole free motion
+/// would come in from wherever the demonstration began.
+fn start_at_approach(
+    states: &mut [State],
+    transitions: &mut [Transition],
+    free_poses: &[&Pose],
+    arrival: &Pose,
+    approach: f64,
+) {
+    let Some(first) = transitions.first_mut() else {
         return;
     };
     if first.statement != Statement::MakeContact || !states[first.from].contacts.contacts.is_empty()
     {
         return;
     }
+    let chord = |pose: &&Pose| arrival.translation.vector - pose.translation.vector;
+    let direction = free_poses
+        .iter()
+        .rev()
+        .map(chord)
+        .find(|d| d.norm() >= approach)
+        .or_else(|| free_poses.first().map(chord))
+        .and_then(|d| d.try_normalize(1e-9))
+        .or(first.parameters.direction);
+    let Some(direction) = direction else {
+        return;
+    };
+    first.parameters.direction = Some(direction);
     let target = states[first.to].pose;
-    states[first.from].pose = crate::geom::Pose::from_parts(
+    states[first.from].pose = Pose::from_parts(
         crate::geom::na::Translation3::from(target.translation.vector - direction * approach),
         target.rotation,
     );
