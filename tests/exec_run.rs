@@ -242,3 +242,29 @@ fn the_papers_peg_in_hole_program_runs_to_the_seated_state_on_the_real_models() 
     assert!(pose.translation.vector.y.abs() < 0.1, "{pose}");
     assert!(pose.rotation.angle() < 0.01, "{pose}");
 }
+
+#[test]
+fn the_real_recordings_program_survives_perturbations_and_replay_is_reported() {
+    let program = compiled_real_recording();
+    let demo = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/apo-viewer/peg_in_hole.pose.list"
+    ));
+    let mut demonstration = replay::Replay::load(demo, Some(3.0)).expect("the demonstration loads");
+    let (mut program_successes, mut replay_successes) = (0, 0);
+    for seed in 1..=20 {
+        let offset = Perturbation::random(2.0, 2f64.to_radians(), seed);
+        let (report, _) = run(&program, offset);
+        program_successes += usize::from(report.success);
+        let options = replay::ReplayOptions {
+            offset,
+            ..replay::ReplayOptions::default()
+        };
+        let replayed = demonstration
+            .run_sim(&options, SimSettings::default())
+            .expect("replays");
+        replay_successes += usize::from(replayed.success);
+    }
+    println!("real recording, 20 seeds at 2mm,2deg: program {program_successes}/20, open-loop replay {replay_successes}/20");
+    assert!(program_successes >= 19, "program {program_successes}/20");
+}

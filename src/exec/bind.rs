@@ -129,6 +129,9 @@ pub struct BoundMotion {
     pub angular: Option<Angular>,
     pub until: Option<Cond>,
     pub precise: bool,
+    /// The rotation is torque-controlled at 0 N·m (the interpreter's seating; no statement
+    /// writes it).
+    pub comply_rotation: bool,
 }
 
 /// One thing the interpreter executes.
@@ -344,6 +347,7 @@ fn bind_motion(
             .as_ref()
             .map(|c| bind_condition(c, env))
             .transpose()?,
+        comply_rotation: false,
         precise: match &motion.precise {
             None => false,
             Some(ast::Precise {

@@ -1027,6 +1027,7 @@ impl Interpreter<'_> {
                 SEAT_TIME,
             )),
             precise: false,
+            comply_rotation: false,
         };
         let before = self.target.replace(target.to_string());
         let interrupted = self.motion(&press, mode)?;
@@ -1086,6 +1087,7 @@ impl Interpreter<'_> {
             }),
             until: None,
             precise: false,
+            comply_rotation: false,
         };
         match self.motion(&motion, Mode::Recovering)? {
             None => Ok(Some(None)),
@@ -1214,6 +1216,7 @@ impl Interpreter<'_> {
                     ),
                 ])),
                 precise: true,
+                comply_rotation: false,
             };
             if let Some(interrupt) = self.motion(&release, mode)? {
                 return Ok(Some(interrupt));
@@ -1242,6 +1245,7 @@ impl Interpreter<'_> {
                 }),
                 until: None,
                 precise: true,
+                comply_rotation: false,
             };
             if let Some(interrupt) = self.motion(&motion, mode)? {
                 return Ok(Some(interrupt));
@@ -1464,6 +1468,9 @@ impl Plan {
             }
             _ => None,
         };
+        if motion.comply_rotation {
+            plan.command.angular = [Setpoint::Force(0.0); 3];
+        }
         if let Some((axis, centre, speed, total)) = angular {
             plan.has_angular = true;
             // A displacement moves the held object's origin; otherwise rotations are about

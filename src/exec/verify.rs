@@ -49,25 +49,47 @@ pub enum PlaneOwner {
     Environment,
     /// An FV contact: a held face, whose plane turns with the held object; here in its frame.
     Held { normal: Vector, offset: f64 },
-    /// An EE contact: the plane of two edges, which turns with the held object; the edges.
-    Edges(Feature, Feature),
+    /// An EE contact: the plane of two edges, which turns with the held object; the edges, and
+    /// the plane in the held object's frame (an edge of a held face crossing an environment
+    /// edge lies in that face's plane, as the FV contacts at the edge's ends do).
+    Edges {
+        held: Feature,
+        environment: Feature,
+        normal: Vector,
+        offset: f64,
+    },
+}
+
+impl PlaneOwner {
+    /// The plane in the held object's frame, for planes that turn with it.
+    fn held_plane(&self) -> Option<(Vector, f64)> {
+        match *self {
+            PlaneOwner::Environment => None,
+            PlaneOwner::Held { normal, offset } | PlaneOwner::Edges { normal, offset, .. } => {
+                Some((normal, offset))
+            }
+        }
+    }
 }
 
 impl ContactPlane {
     /// The plane of `contact` with the held object at `pose`.
     pub fn of(contact: &Contact, pose: &Pose) -> ContactPlane {
         let normal = contact.normal.into_inner();
+        let held_normal = pose.rotation.inverse() * normal;
+        let held_offset = held_normal.dot(&pose.inverse_transform_point(&contact.point).coords);
         let owner = match contact.kind {
             ContactKind::VF => PlaneOwner::Environment,
-            ContactKind::FV => {
-                let held_normal = pose.rotation.inverse() * normal;
-                let held_point = pose.inverse_transform_point(&contact.point);
-                PlaneOwner::Held {
-                    normal: held_normal,
-                    offset: held_normal.dot(&held_point.coords),
-                }
-            }
-            ContactKind::EE => PlaneOwner::Edges(contact.held_feature, contact.env_feature),
+            ContactKind::FV => PlaneOwner::Held {
+                normal: held_normal,
+                offset: held_offset,
+            },
+            ContactKind::EE => PlaneOwner::Edges {
+                held: contact.held_feature,
+                environment: contact.env_feature,
+                normal: held_normal,
+                offset: held_offset,
+            },
         };
         ContactPlane {
             normal,
@@ -82,21 +104,27 @@ impl ContactPlane {
         let close = |n: &Vector, d: f64, m: &Vector, e: f64| {
             n.dot(m) >= PLANE_ANGLE.cos() && (d - e).abs() <= tolerance
         };
-        match (self.owner, other.owner) {
-            (
-                PlaneOwner::Held { normal, offset },
-                PlaneOwner::Held {
-                    normal: other_normal,
-                    offset: other_offset,
-                },
-            ) if close(&normal, offset, &other_normal, other_offset) => true,
-            (PlaneOwner::Edges(h, e), PlaneOwner::Edges(other_h, other_e))
-                if h == other_h && e == other_e =>
-            {
-                true
+        if let (
+            PlaneOwner::Edges {
+                held, environment, ..
+            },
+            PlaneOwner::Edges {
+                held: other_held,
+                environment: other_environment,
+                ..
+            },
+        ) = (self.owner, other.owner)
+        {
+            if held == other_held && environment == other_environment {
+                return true;
             }
-            _ => close(&self.normal, self.offset, &other.normal, other.offset),
         }
+        if let (Some((n, d)), Some((m, e))) = (self.owner.held_plane(), other.owner.held_plane()) {
+            if close(&n, d, &m, e) {
+                return true;
+            }
+        }
+        close(&self.normal, self.offset, &other.normal, other.offset)
     }
 
     /// The same plane owned the same way: a duplicate, which a plane set keeps once. (Merging
@@ -106,11 +134,20 @@ impl ContactPlane {
             (self.owner, other.owner),
             (PlaneOwner::Environment, PlaneOwner::Environment)
                 | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. })
-                | (PlaneOwner::Edges(..), PlaneOwner::Edges(..))
+                | (PlaneOwner::Edges { .. }, PlaneOwner::Edges { .. })
         );
         same_kind && self.same(other, tolerance) && {
             match (self.owner, other.owner) {
-                (PlaneOwner::Edges(..), PlaneOwner::Edges(..)) => self.owner == other.owner,
+                (
+                    PlaneOwner::Edges {
+                        held, environment, ..
+                    },
+                    PlaneOwner::Edges {
+                        held: h,
+                        environment: e,
+                        ..
+                    },
+                ) => held == h && environment == e,
                 _ => true,
             }
         }
