@@ -21,9 +21,45 @@ pub fn solve(
     b: &[f64],
     cones: &[SupportedConeT<f64>],
 ) -> Result<Solution, String> {
-    let settings = DefaultSettings {
-        verbose: false,
-        ..DefaultSettings::default()
+    solve_with(p, q, a, b, cones, Accuracy::Analysis)
+}
+
+/// How exact a solve must be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Accuracy {
+    /// clarabel's defaults: DOF indices and recovery decisions rest on them.
+    Analysis,
+    /// A control tick's contact QP, solved every millisecond: gaps to 1e-7 mm are plenty, and
+    /// without equilibration and iterative refinement a 6-variable QP solves in a fraction of
+    /// the time.
+    Control,
+}
+
+/// [`solve`] at the given accuracy.
+pub fn solve_with(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+    accuracy: Accuracy,
+) -> Result<Solution, String> {
+    let settings = match accuracy {
+        Accuracy::Analysis => DefaultSettings {
+            verbose: false,
+            ..DefaultSettings::default()
+        },
+        Accuracy::Control => DefaultSettings {
+            verbose: false,
+            tol_gap_abs: 1e-7,
+            tol_gap_rel: 1e-7,
+            tol_feas: 1e-7,
+            equilibrate_enable: false,
+            iterative_refinement_enable: false,
+            presolve_enable: false,
+            max_iter: 60,
+            ..DefaultSettings::default()
+        },
     };
     let mut solver = DefaultSolver::new(p, q, a, b, cones, settings)
         .map_err(|error| format!("setup failed: {error}"))?;

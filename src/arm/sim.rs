@@ -317,7 +317,7 @@ impl SimArm {
             }
         }
         let cones = [NonnegativeConeT(rows)];
-        match crate::solver::solve(&p, &q, &a, &b, &cones) {
+        match crate::solver::solve_with(&p, &q, &a, &b, &cones, crate::solver::Accuracy::Control) {
             Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
             Ok(Solution::Infeasible) => Ok(None),
             Err(status) => Err(ArmError::Solver { status }),
