@@ -182,3 +182,42 @@ fn a_corner_on_a_corner_is_a_vertex_vertex_group() {
     assert_eq!(set.groups.len(), 1, "{set:?}");
     assert_eq!(set.groups[0].kind, SingularKind::VertexVertex);
 }
+
+#[test]
+fn a_tilted_peg_bottom_on_the_rim_of_a_zero_clearance_hole_touches_at_both_rim_corners() {
+    // A 20 mm square hole in a block (top z = 0); a 20 mm square peg tilted 20° about y lies
+    // with its bottom face on the hole's rim edge x = 10, its side faces flush with the hole's
+    // walls y = ±10. The rim's corners sit on the bottom face's boundary, and the rim edges
+    // along x at y = ±10 run along the peg's side faces: they touch, they do not penetrate.
+    let w = [-40.0, -10.0, 10.0, 40.0];
+    let block = Polyhedron::from_mesh(&shapes::rectilinear(
+        &w,
+        &w,
+        &[-30.0, -20.0, 0.0],
+        |i, j, k| k == 0 || !(i == 1 && j == 1),
+    ))
+    .expect("block");
+    let peg = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]))
+        .expect("peg");
+    let tilt = -20f64.to_radians();
+    let rotation = na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), tilt);
+    // The rim at peg frame x = 5 on the bottom face.
+    let pose = Pose::from_parts(
+        na::Translation3::new(10.0 - 5.0 * tilt.cos(), 0.0, 5.0 * tilt.sin()),
+        rotation,
+    );
+    let set = detect(&peg, &block, &pose, &ContactSettings::new(0.5));
+    let bottom_normal = -(rotation * na::Vector3::z());
+    let on_rim: Vec<_> = set
+        .regular()
+        .filter(|c| c.kind == ContactKind::FV && c.normal.dot(&-bottom_normal) > 0.999_999)
+        .map(|c| [c.point.x, c.point.y, c.point.z])
+        .collect();
+    assert_eq!(on_rim.len(), 2, "{set:?}");
+    for p in &on_rim {
+        assert!(
+            (p[0] - 10.0).abs() < 1e-9 && (p[1].abs() - 10.0).abs() < 1e-9 && p[2].abs() < 1e-9
+        );
+    }
+    assert!(set.groups.is_empty(), "{:?}", set.groups);
+}

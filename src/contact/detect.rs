@@ -10,7 +10,7 @@ use super::features::{edge_crossing, in_normal_cone, point_line, EdgeGeometry, P
 use super::{
     Contact, ContactKind, ContactSet, ContactSettings, Feature, SingularGroup, SingularKind,
 };
-use crate::geom::{na, Polyhedron, Pose};
+use crate::geom::{na, Edge, Point, Polyhedron, Pose, Vector};
 
 /// Edges this close to parallel have no well-defined crossing, even for a known pair.
 const DEGENERATE_SINE: f64 = 1e-9;
@@ -331,7 +331,29 @@ impl<'a> Detector<'a> {
                 .shape
                 .vertex_faces(v)
                 .any(|g| self.held.face_normals[g].dot(&normal) <= -self.opposed_cosine);
-        (outside || face_on_face).then(|| vertex_face_geometry(self.held, self.env, v, f))
+        let on_boundary = !separating && !outside && !face_on_face && {
+            let point = self.held.vertices[v];
+            let across: Vec<Vector> = self
+                .faces_across_boundary(self.env.edges.iter().enumerate(), f, &point, |e| {
+                    &self.env_edges[e]
+                })
+                .map(|g| self.env.faces[g].normal.into_inner())
+                .collect();
+            let directions: Vec<EdgeLeaving> = self.held.shape.vertex_edges[v]
+                .iter()
+                .map(|&e| EdgeLeaving {
+                    direction: self.held.edge_direction_from(e, v),
+                    into_body: self.held.shape.edges[e].convex.then(|| {
+                        let [a, b] = self.held.shape.edges[e].faces;
+                        -(self.held.face_normals[a].into_inner()
+                            + self.held.face_normals[b].into_inner())
+                    }),
+                })
+                .collect();
+            supported_across_boundary(&normal, &across, &directions, self.slack)
+        };
+        (outside || face_on_face || on_boundary)
+            .then(|| vertex_face_geometry(self.held, self.env, v, f))
     }
 
     /// An FV contact of environment vertex `u` on held face `g`, if the environment near `u`
@@ -346,7 +368,52 @@ impl<'a> Detector<'a> {
                 .env
                 .vertex_faces(u)
                 .any(|f| self.env.faces[f].normal.dot(&held_normal) <= -self.opposed_cosine);
-        (outside || face_on_face).then(|| face_vertex_geometry(self.held, self.env, u, g))
+        let on_boundary = !separating && !outside && !face_on_face && {
+            let point = self.env.vertices[u];
+            let across: Vec<Vector> = self
+                .faces_across_boundary(self.held.shape.edges.iter().enumerate(), g, &point, |e| {
+                    &self.held_edges[e]
+                })
+                .map(|h| self.held.face_normals[h].into_inner())
+                .collect();
+            let directions: Vec<EdgeLeaving> = self.env.vertex_edges[u]
+                .iter()
+                .map(|&e| EdgeLeaving {
+                    direction: self.env.edge_direction_from(e, u),
+                    into_body: self.env.edges[e].convex.then(|| {
+                        let [a, b] = self.env.edges[e].faces;
+                        -(self.env.faces[a].normal.into_inner()
+                            + self.env.faces[b].normal.into_inner())
+                    }),
+                })
+                .collect();
+            supported_across_boundary(&held_normal, &across, &directions, self.slack)
+        };
+        (outside || face_on_face || on_boundary)
+            .then(|| face_vertex_geometry(self.held, self.env, u, g))
+    }
+
+    /// The faces beyond the convex edges of `face` that pass within the boundary tolerance of
+    /// `point` (a point on the face's boundary, where the body's neighbourhood is a wedge).
+    fn faces_across_boundary<'e>(
+        &'e self,
+        edges: impl Iterator<Item = (usize, &'e Edge)> + 'e,
+        face: usize,
+        point: &'e Point,
+        geometry: impl Fn(usize) -> &'e EdgeGeometry + 'e,
+    ) -> impl Iterator<Item = usize> + 'e {
+        let mu = self.settings.boundary_tolerance;
+        edges.filter_map(move |(e, edge)| {
+            let other = match edge.faces {
+                [a, b] if a == face => b,
+                [a, b] if b == face => a,
+                _ => return None,
+            };
+            let g = geometry(e);
+            let (distance, s) = point_line(point, &g.start, &g.end);
+            (edge.convex && distance <= mu && s >= -mu && s <= g.vector().norm() + mu)
+                .then_some(other)
+        })
     }
 
     /// An EE contact of two convex, non-parallel edges whose wedges lie on either side of the
@@ -363,6 +430,39 @@ impl<'a> Detector<'a> {
             && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
         valid.then_some(c)
     }
+}
+
+/// An edge leaving a vertex: its unit direction and, for a convex edge, a direction from it into
+/// its body (between its two faces).
+struct EdgeLeaving {
+    direction: Vector,
+    into_body: Option<Vector>,
+}
+
+/// Whether a vertex whose edges are `edges` touches a face (outward normal `normal`) at a point
+/// on the face's convex boundary, beyond which lie faces with normals `across`, although some
+/// edge points behind the face's plane. There the face's body is a wedge, so an edge penetrates
+/// only if it points behind every plane of the wedge (an edge along a face beyond the boundary
+/// touches that face, as at a zero-clearance hole's corner). The contact holds only if some
+/// edge within the wedge supports the face: it leaves in front of the face or along it with its
+/// own body in front (a hole's rim under a tilted peg's bottom) — not, say, the edges of a block
+/// under a cube of the same size, which support the cube's bottom, not its sides.
+fn supported_across_boundary(
+    normal: &Vector,
+    across: &[Vector],
+    edges: &[EdgeLeaving],
+    slack: f64,
+) -> bool {
+    let behind_across = |d: &Vector| across.iter().all(|n| n.dot(d) < -slack);
+    let penetrates =
+        |e: &EdgeLeaving| normal.dot(&e.direction) < -slack && behind_across(&e.direction);
+    let supports = |e: &EdgeLeaving| {
+        let along = normal.dot(&e.direction).abs() <= slack;
+        let in_front = normal.dot(&e.direction) > slack
+            || (along && e.into_body.is_some_and(|b| normal.dot(&b) > slack));
+        in_front && behind_across(&e.direction)
+    };
+    !across.is_empty() && !edges.iter().any(penetrates) && edges.iter().any(supports)
 }
 
 fn vertex_face_geometry(held: &PlacedHeld, env: &Polyhedron, v: usize, f: usize) -> Contact {
