@@ -48,7 +48,8 @@ impl Noise {
 }
 
 /// The names of the shipped examples, for `synthetic`.
-/// (`square-peg` is generated too, but does not compile to a checked program yet.)
+/// (`square-peg` is generated too, but does not compile to a checked program yet: see
+/// `square_peg`.)
 pub const EXAMPLES: [&str; 2] = ["t-slot", "box-corner"];
 
 /// The shipped example called `name`.
@@ -119,58 +120,61 @@ pub fn box_corner() -> Synthetic {
     }
 }
 
-/// Work in progress: the recognizer does not yet compile this task to a program `apo check`
-/// accepts (its statements from the rim onwards break their contracts), so it is not shipped.
+/// A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide. Tilted 20°
+/// forward, its lowest (leading) edge is set down on the block beside the hole and slid to the
+/// hole's near rim; over the rim the edge drops in and the bottom face slides on the rim until
+/// the leading face meets the far rim. Wedged between the two rims, the peg is turned upright
+/// about its bottom's line on the near rim and its face's on the far rim, which lifts it to the
+/// hole's mouth (with zero clearance every tilted pose inside the hole is at most
+/// `20 sin θ cos θ` deep, so upright over the hole is the only way in), then pushed down.
 ///
-/// A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide: tilted 20°, its
-/// lowest edge set down on the block, slid to the hole's rim and over it, dropped against the
-/// far wall, turned upright about that edge and pushed down to the bottom.
+/// Not shipped yet: the two singular configurations it passes through (the lowest edge on the
+/// near rim, the peg upright over the hole's mouth) put peg vertices on the hole's saddle
+/// corners, where contact detection forms no singular group, so the recognizer sees regular
+/// states there and compiles statements that `apo check` rejects.
 pub fn square_peg() -> Synthetic {
     let tilt = -20f64.to_radians();
-    let (c, s) = (tilt.cos(), tilt.sin());
-    let tilted = |x: f64, z: f64| {
+    // The peg leaning forward by `angle` (negative: towards −x) with its lowest edge (peg frame
+    // x = −10, z = 0) at (x, z).
+    let leaning = |angle: f64, x: f64, z: f64| {
+        let (c, s) = (angle.cos(), angle.sin());
         Pose::from_parts(
-            na::Translation3::new(x, 0.0, z),
-            na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), tilt),
+            na::Translation3::new(x + 10.0 * c, 0.0, z - 10.0 * s),
+            na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
         )
     };
-    // The lowest edge (peg frame x = -10, z = 0) sits at (-10 c, 10 s) from the peg's origin.
-    let (edge_x, edge_z) = (-10.0 * c, 10.0 * s);
-    let resting = |x: f64, z: f64| tilted(x - edge_x, z - edge_z);
-    // On the rim edge (x = 10, z = 0) with the rim at x* along the peg's bottom face.
-    let on_rim = |along: f64| tilted(10.0 - along * c, along * s);
+    // Leaning by `angle` with the bottom face on the near rim (x = 10, z = 0) and the leading
+    // face on the far rim (x = −10, z = 0): the two lines meet at the lowest edge, 20 |sin|
+    // down the leading face from the far rim.
+    let wedged = |angle: f64| {
+        let down = -20.0 * angle.sin();
+        leaning(angle, -10.0 - down * angle.sin(), -down * angle.cos())
+    };
     let mut frames = vec![
-        (resting(40.0, 20.0), 0),
-        (resting(25.0, 0.0), 10),
-        (resting(10.0, 0.0), 10),
-        (on_rim(5.0), 8),
+        (leaning(tilt, 40.0, 20.0), 0),
+        // The lowest edge lands on the block's top (z = 0), right of the hole.
+        (leaning(tilt, 25.0, 0.0), 10),
+        // Slid left until it is on the near rim.
+        (leaning(tilt, 10.0, 0.0), 10),
+        // Over the rim: the bottom face slides down-left on it until the far rim stops the peg.
+        (wedged(tilt), 10),
     ];
-    // Dropped down-left, away from the rim, until the lowest edge meets the far wall.
-    let pivot = (-10.0, -6.0);
-    frames.push((resting(pivot.0, pivot.1), 6));
-    // Turned upright about that edge, which stays on the wall.
+    // Turned upright between the rims, up to the hole's mouth.
     let turns = 10;
     for k in 1..=turns {
-        let angle = tilt * (1.0 - k as f64 / turns as f64);
-        let (c, s) = (angle.cos(), angle.sin());
-        frames.push((
-            Pose::from_parts(
-                na::Translation3::new(pivot.0 + 10.0 * c, 0.0, pivot.1 - 10.0 * s),
-                na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
-            ),
-            1,
-        ));
+        frames.push((wedged(tilt * (1.0 - k as f64 / turns as f64)), 1));
     }
+    // Pushed down to the hole's floor (z = −20) and held there.
     frames.push((Pose::translation(0.0, 0.0, -20.0), 12));
     frames.push((Pose::translation(0.0, 0.0, -20.0), 5));
     let w = [-40.0, -10.0, 10.0, 40.0];
     Synthetic {
         name: "square-peg",
-        description:
-            "A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide: \
-                      tilted 20 degrees, its lowest edge set down on the block, slid over the \
-                      hole's rim, dropped against the far wall, turned upright about that edge \
-                      and pushed down to the bottom.",
+        description: "A 20 mm square peg into a zero-clearance blind square hole by \
+                      tilt-and-slide: tilted 20 degrees, its lowest edge set down beside the \
+                      hole and slid over the near rim, its bottom face sliding on that rim until \
+                      its leading face meets the far rim, turned upright between the two rims \
+                      (up to the hole's mouth) and pushed down to the bottom.",
         held_name: "peg",
         environment_name: "block",
         held: shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]),
