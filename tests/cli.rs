@@ -282,3 +282,21 @@ fn the_demo_compiles_checks_runs_and_plots_a_shipped_example() {
     assert!(dir.join("timeline.svg").exists() && dir.join("report.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_reports_the_clearance_the_simulator_gave_a_zero_clearance_fit() {
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_apo"))
+        .args(["run", "examples/peg_in_hole.skill"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("apo runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("success"), "{stdout}");
+    assert!(
+        stderr.contains("let contacts rest up to 0.05 mm deep")
+            && stderr.contains("zero-clearance fit"),
+        "{stderr}"
+    );
+}

@@ -97,6 +97,8 @@ pub struct SimArm {
     contacts: usize,
     stopped: bool,
     rows: Vec<Row>,
+    /// Ticks whose contacts needed the penetration allowance (a zero-clearance fit).
+    allowance_ticks: usize,
 }
 
 impl SimArm {
@@ -123,11 +125,18 @@ impl SimArm {
             contacts: 0,
             stopped: false,
             rows: Vec::new(),
+            allowance_ticks: 0,
         }
     }
 
     pub fn settings(&self) -> &SimSettings {
         &self.settings
+    }
+
+    /// How many ticks so far needed the penetration allowance: the clearance the simulator
+    /// gave a zero-clearance fit (reported with a run's results).
+    pub fn allowance_ticks(&self) -> usize {
+        self.allowance_ticks
     }
 
     /// The commanded hand pose.
@@ -239,12 +248,15 @@ impl SimArm {
 
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
     /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
-    fn solve(&self) -> Result<[f64; 6], ArmError> {
+    fn solve(&mut self) -> Result<[f64; 6], ArmError> {
         let allowance = self.settings.penetration_allowance;
         // Bounded steps first; a contact that needs a larger push to resolve gets it unbounded.
         for (epsilon, bounded) in [(0.0, true), (allowance, true), (allowance, false)] {
             match self.solve_with(epsilon, bounded) {
-                Ok(Some(u)) => return Ok(u),
+                Ok(Some(u)) => {
+                    self.allowance_ticks += usize::from(epsilon > 0.0);
+                    return Ok(u);
+                }
                 Ok(None) => {}
                 // A bounded attempt that does not converge falls back to the unbounded QP.
                 Err(_) if bounded => {}

@@ -69,6 +69,13 @@ pub fn run(name: &str, out: &Path) -> miette::Result<Output> {
         report.duration,
         report.final_state
     ));
+    if arm.allowance_ticks() > 0 {
+        stdout.push_str(&format!(
+            "   (the simulator let contacts rest up to {} mm deep in {} ticks: its clearance for the zero-clearance slot)\n",
+            arm.settings().penetration_allowance,
+            arm.allowance_ticks()
+        ));
+    }
 
     let trace_path = out.join("trace.csv");
     std::fs::write(&trace_path, exec::trace_csv(&report.trace))

@@ -73,6 +73,8 @@ fn stopping_on_error<T>(
 
 /// Runs `body` on the chosen arm, a simulator of `geometry` or the remote arm, holding the
 /// object at `start`.
+/// What comes back is `body`'s result and a note for the output: the clearance the simulator
+/// gave a zero-clearance fit, if it needed any.
 fn on_arm<T>(
     choice: &ArmChoice,
     common: &Common,
@@ -80,20 +82,25 @@ fn on_arm<T>(
     environment: &Polyhedron,
     start: &Pose,
     body: impl FnOnce(&mut dyn Arm) -> Result<T, ExecError>,
-) -> miette::Result<T> {
+) -> miette::Result<(T, String)> {
     Ok(match choice {
         ArmChoice::Sim => {
-            let mut arm = SimArm::new(
-                held.clone(),
-                environment.clone(),
-                *start,
-                SimSettings::default(),
-            );
-            stopping_on_error(&mut arm, body)?
+            let settings = SimSettings::default();
+            let mut arm = SimArm::new(held.clone(), environment.clone(), *start, settings);
+            let result = stopping_on_error(&mut arm, body)?;
+            let note = match arm.allowance_ticks() {
+                0 => String::new(),
+                ticks => format!(
+                    "note: the simulator let contacts rest up to {} mm deep in {ticks} of {} ticks (its clearance for a zero-clearance fit)\n",
+                    settings.penetration_allowance,
+                    (arm.measure().map_or(0.0, |m| m.time) / settings.period).round()
+                ),
+            };
+            (result, note)
         }
         ArmChoice::Remote(address) => {
             let mut arm = connect(address, common, start)?;
-            stopping_on_error(&mut arm, body)?
+            (stopping_on_error(&mut arm, body)?, String::new())
         }
     })
 }
@@ -234,15 +241,14 @@ pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Resul
         loaded.geometry.held.clone(),
         loaded.geometry.environment.clone(),
     );
-    let report = on_arm(&choice, common, &held, &environment, &start, |arm| {
+    let (report, note) = on_arm(&choice, common, &held, &environment, &start, |arm| {
         exec::run(&mut loaded, arm, &options)
     })?;
-    let warnings = if loaded.warnings.is_empty() {
-        String::new()
-    } else {
-        loaded.warnings.render()
-    };
-    Ok(render_output(&report, common, warnings))
+    let mut stderr = note;
+    if !loaded.warnings.is_empty() {
+        stderr.push_str(&loaded.warnings.render());
+    }
+    Ok(render_output(&report, common, stderr))
 }
 
 /// `apo replay DEMO …`.
@@ -267,8 +273,8 @@ pub fn replay(demo: &Path, guard: f64, common: &Common) -> miette::Result<Output
         demonstration.geometry.held.clone(),
         demonstration.geometry.environment.clone(),
     );
-    let report = on_arm(&choice, common, &held, &environment, &start, |arm| {
+    let (report, note) = on_arm(&choice, common, &held, &environment, &start, |arm| {
         demonstration.run(arm, &options)
     })?;
-    Ok(render_output(&report, common, String::new()))
+    Ok(render_output(&report, common, note))
 }
