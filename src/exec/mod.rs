@@ -19,9 +19,10 @@
 //!   its full displacement again).
 //! - A sliding motion (a velocity and a `press`) also ends where a new singular contact
 //!   appears and the statement's target state is reached; a turning press complies across the
-//!   press; a precise motion first aligns the object with its start state's declared pose; the
-//!   contact tolerance of execution is at most [`EXECUTION_TOLERANCE`] (docs/language.md, "How
-//!   `apo run` executes").
+//!   press; a precise motion first aligns the object with its start state's declared pose; a
+//!   part whose contacts all lie on the target's planes but lack one is seated by pressing
+//!   harder; the contact tolerance of execution is at most [`EXECUTION_TOLERANCE`]
+//!   (docs/language.md, "How `apo run` executes").
 //! - Outcomes per statement: `reached` (first attempt), `recovered` (after a recovery),
 //!   `failed`. On a failure the arm is stopped and the report carries a diagnostic labelled at
 //!   the statement.
