@@ -48,9 +48,7 @@ impl Noise {
 }
 
 /// The names of the shipped examples, for `synthetic`.
-/// (`square-peg` is generated too, but does not compile to a checked program yet: see
-/// `square_peg`.)
-pub const EXAMPLES: [&str; 2] = ["t-slot", "box-corner"];
+pub const EXAMPLES: [&str; 3] = ["t-slot", "box-corner", "square-peg"];
 
 /// The shipped example called `name`.
 pub fn synthetic(name: &str) -> Option<Synthetic> {
@@ -120,61 +118,69 @@ pub fn box_corner() -> Synthetic {
     }
 }
 
-/// A 20 mm square peg into a zero-clearance blind square hole by tilt-and-slide. Tilted 20°
-/// forward, its lowest (leading) edge is set down on the block beside the hole and slid to the
-/// hole's near rim; over the rim the edge drops in and the bottom face slides on the rim until
-/// the leading face meets the far rim. Wedged between the two rims, the peg is turned upright
-/// about its bottom's line on the near rim and its face's on the far rim, which lifts it to the
-/// hole's mouth (with zero clearance every tilted pose inside the hole is at most
-/// `20 sin θ cos θ` deep, so upright over the hole is the only way in), then pushed down.
+/// A 20 mm square peg into a blind square hole 24 mm wide (2 mm clearance per side, a loose
+/// locating fit) by tilt-and-slide. Leaning back 20° (its top towards +x, where it comes from),
+/// its lowest edge is set down on the block beside the hole and slid to the hole's near rim;
+/// there it drops in, its trailing face sliding down the near rim, until its far bottom edge
+/// meets the far wall (the classic two-point contact). It is turned upright about that edge,
+/// which lays its leading face flat on the far wall, then pushed down that wall to the floor.
 ///
-/// Not shipped yet: the two singular configurations it passes through (the lowest edge on the
-/// near rim, the peg upright over the hole's mouth) put peg vertices on the hole's saddle
-/// corners, where contact detection forms no singular group, so the recognizer sees regular
-/// states there and compiles statements that `apo check` rejects.
+/// The clearance keeps the peg's corners (y = ±10) off the rim's saddle corners (y = ±12),
+/// so the edge landing on the rim puts them on a convex rim edge's interior, where contact
+/// detection forms singular groups. It exceeds the scene's 1.5 mm contact tolerance by a noise
+/// margin: within tolerance of two opposite walls at once, the pose correction pushes the peg
+/// onto one of them and its corners back onto the saddle corners; and the tolerance must exceed
+/// the tracking noise. So recognition holds only to about 0.25 mm of noise (BENCHMARKS.md). The turn is quick (0.4 s) because
+/// the recognizer has no rotational `depart`: a long turn on the far edge alone, after the
+/// near rim has let go by rotation, compiles to a `depart` that `apo check` rejects.
 pub fn square_peg() -> Synthetic {
-    let tilt = -20f64.to_radians();
-    // The peg leaning forward by `angle` (negative: towards −x) with its lowest edge (peg frame
-    // x = −10, z = 0) at (x, z).
+    let half = 12.0;
+    let tilt = 20f64.to_radians();
+    // The peg leaning back by `angle` with its lowest edge (peg frame x = 10, z = 0) at (x, z).
     let leaning = |angle: f64, x: f64, z: f64| {
         let (c, s) = (angle.cos(), angle.sin());
         Pose::from_parts(
-            na::Translation3::new(x + 10.0 * c, 0.0, z - 10.0 * s),
+            na::Translation3::new(x - 10.0 * c, 0.0, z + 10.0 * s),
             na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
         )
     };
-    // Leaning by `angle` with the bottom face on the near rim (x = 10, z = 0) and the leading
-    // face on the far rim (x = −10, z = 0): the two lines meet at the lowest edge, 20 |sin|
-    // down the leading face from the far rim.
-    let wedged = |angle: f64| {
-        let down = -20.0 * angle.sin();
-        leaning(angle, -10.0 - down * angle.sin(), -down * angle.cos())
-    };
+    // Leaning by `angle` with its far bottom edge (peg frame x = −10, z = 0) at (x, z).
+    let far_edge_at =
+        |angle: f64, x: f64, z: f64| leaning(angle, x + 20.0 * angle.cos(), z - 20.0 * angle.sin());
+    // Dropped along the near rim (its trailing face on the rim) until the far bottom edge is on
+    // the far wall: the lowest edge has moved `drop` along the trailing face.
+    let drop = (2.0 * half - 20.0 * tilt.cos()) / tilt.sin();
+    let (lowest_x, lowest_z) = (half - drop * tilt.sin(), -drop * tilt.cos());
+    let far_z = lowest_z + 20.0 * tilt.sin();
     let mut frames = vec![
         (leaning(tilt, 40.0, 20.0), 0),
         // The lowest edge lands on the block's top (z = 0), right of the hole.
         (leaning(tilt, 25.0, 0.0), 10),
         // Slid left until it is on the near rim.
-        (leaning(tilt, 10.0, 0.0), 10),
-        // Over the rim: the bottom face slides down-left on it until the far rim stops the peg.
-        (wedged(tilt), 10),
+        (leaning(tilt, half, 0.0), 10),
+        // Dropped in, the trailing face sliding down the near rim, to the far wall.
+        (leaning(tilt, lowest_x, lowest_z), 8),
     ];
-    // Turned upright between the rims, up to the hole's mouth.
-    let turns = 10;
+    // Turned upright about the far bottom edge.
+    let turns = 4;
     for k in 1..=turns {
-        frames.push((wedged(tilt * (1.0 - k as f64 / turns as f64)), 1));
+        frames.push((
+            far_edge_at(tilt * (1.0 - k as f64 / turns as f64), -half, far_z),
+            1,
+        ));
     }
-    // Pushed down to the hole's floor (z = −20) and held there.
-    frames.push((Pose::translation(0.0, 0.0, -20.0), 12));
-    frames.push((Pose::translation(0.0, 0.0, -20.0), 5));
-    let w = [-40.0, -10.0, 10.0, 40.0];
+    // Pushed down the far wall to the hole's floor (z = −20) and held there.
+    let seated = Pose::translation(10.0 - half, 0.0, -20.0);
+    frames.push((seated, 12));
+    frames.push((seated, 5));
+    let w = [-40.0, -half, half, 40.0];
     Synthetic {
         name: "square-peg",
-        description: "A 20 mm square peg into a zero-clearance blind square hole by \
-                      tilt-and-slide: tilted 20 degrees, its lowest edge set down beside the \
-                      hole and slid over the near rim, its bottom face sliding on that rim until \
-                      its leading face meets the far rim, turned upright between the two rims \
-                      (up to the hole's mouth) and pushed down to the bottom.",
+        description: "A 20 mm square peg into a 24 mm blind square hole by tilt-and-slide: \
+                      leaning back 20 degrees, its lowest edge set down beside the hole and slid \
+                      to the near rim, dropped in along that rim until its far bottom edge meets \
+                      the far wall, turned upright about that edge and pushed down the far wall \
+                      to the bottom.",
         held_name: "peg",
         environment_name: "block",
         held: shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]),
@@ -183,7 +189,7 @@ pub fn square_peg() -> Synthetic {
         }),
         truth: keyframes(&frames),
         period: 0.1,
-        tolerance: 3.0,
+        tolerance: 1.5,
     }
 }
 

@@ -114,6 +114,22 @@ fn the_box_corner_example_compiles_to_three_make_contacts() {
 }
 
 #[test]
+fn the_square_peg_example_compiles_to_land_slide_drop_turn_and_push_down() {
+    let (program, report) = compile(
+        "square-peg",
+        &root().join("examples/square-peg/scene.toml"),
+        &[],
+    );
+    // The real recording's sequence, but the peg enters the loose hole by a tolerant `move`.
+    assert_eq!(
+        statements(&report).join(", "),
+        "make_contact, slide, move, make_contact, slide_rot, move, make_contact"
+    );
+    insta::assert_snapshot!("square_peg_program", program);
+    insta::assert_json_snapshot!("square_peg_report", report);
+}
+
+#[test]
 fn nothing_is_written_when_compiling_fails() {
     let dir = scratch("failure");
     let program = dir.join("program.skill");

@@ -70,7 +70,7 @@ pub enum Command {
     },
     /// Write a shipped example task (models, noisy trajectory, scene file) into a directory.
     Example {
-        /// One of: t-slot, box-corner.
+        /// One of: t-slot, box-corner, square-peg.
         name: String,
         /// The directory to write into (created if missing).
         dir: PathBuf,
