@@ -195,15 +195,26 @@ fn the_real_recordings_compiled_program_runs_to_the_seated_state() {
 
 #[test]
 fn the_compiled_shipped_examples_run_to_success() {
-    for (name, statements) in [("t-slot", 4), ("box-corner", 3)] {
+    for name in apo::synth::EXAMPLES {
         let (report, _) = run(&compiled_example(name), Perturbation::NONE);
         assert!(report.success, "{name}: {:?}", report.failure);
-        assert_eq!(report.statements.len(), statements, "{name}");
+        let expected = match name {
+            "t-slot" => 4,
+            "box-corner" => 3,
+            "square-peg" => 7,
+            other => panic!("a new shipped example `{other}`: say how many statements it runs"),
+        };
+        assert_eq!(report.statements.len(), expected, "{name}");
+        // t-slot and box-corner run without a recovery; in square-peg the make_contact against
+        // the far wall meets an unintended contact once, which the recovery LP removes.
+        let recovered = report
+            .statements
+            .iter()
+            .filter(|s| s.outcome == Outcome::Recovered)
+            .count();
         assert!(
-            report
-                .statements
-                .iter()
-                .all(|s| s.outcome == Outcome::Reached && s.max_force < 30.0),
+            report.statements.iter().all(|s| s.max_force < 30.0)
+                && recovered <= usize::from(name == "square-peg"),
             "{name}: {:?}",
             report.statements
         );
