@@ -334,7 +334,7 @@ impl<'a> Detector<'a> {
         let on_boundary = !separating && !outside && !face_on_face && {
             let point = self.held.vertices[v];
             let across: Vec<Vector> = self
-                .faces_across_boundary(self.env.edges.iter().enumerate(), f, &point, |e| {
+                .faces_across_boundary(&self.env.edges, &self.env.face_edges[f], f, &point, |e| {
                     &self.env_edges[e]
                 })
                 .map(|g| self.env.faces[g].normal.into_inner())
@@ -371,9 +371,13 @@ impl<'a> Detector<'a> {
         let on_boundary = !separating && !outside && !face_on_face && {
             let point = self.env.vertices[u];
             let across: Vec<Vector> = self
-                .faces_across_boundary(self.held.shape.edges.iter().enumerate(), g, &point, |e| {
-                    &self.held_edges[e]
-                })
+                .faces_across_boundary(
+                    &self.held.shape.edges,
+                    &self.held.shape.face_edges[g],
+                    g,
+                    &point,
+                    |e| &self.held_edges[e],
+                )
                 .map(|h| self.held.face_normals[h].into_inner())
                 .collect();
             let directions: Vec<EdgeLeaving> = self.env.vertex_edges[u]
@@ -397,13 +401,15 @@ impl<'a> Detector<'a> {
     /// `point` (a point on the face's boundary, where the body's neighbourhood is a wedge).
     fn faces_across_boundary<'e>(
         &'e self,
-        edges: impl Iterator<Item = (usize, &'e Edge)> + 'e,
+        edges: &'e [Edge],
+        bounding: &'e [usize],
         face: usize,
         point: &'e Point,
         geometry: impl Fn(usize) -> &'e EdgeGeometry + 'e,
     ) -> impl Iterator<Item = usize> + 'e {
         let mu = self.settings.boundary_tolerance;
-        edges.filter_map(move |(e, edge)| {
+        bounding.iter().filter_map(move |&e| {
+            let edge = &edges[e];
             let other = match edge.faces {
                 [a, b] if a == face => b,
                 [a, b] if b == face => a,

@@ -37,6 +37,8 @@ pub struct Polyhedron {
     pub edges: Vec<Edge>,
     /// Per vertex: the edges that end there.
     pub vertex_edges: Vec<Vec<usize>>,
+    /// Per face: the edges that bound it.
+    pub face_edges: Vec<Vec<usize>>,
     /// Per vertex: the solid is locally convex there (all incident edges and face corners convex).
     pub vertex_convex: Vec<bool>,
 }
@@ -450,9 +452,13 @@ fn build(
     }
 
     let mut vertex_edges = vec![Vec::new(); vertices.len()];
+    let mut face_edges = vec![Vec::new(); faces.len()];
     for (e, edge) in edges.iter().enumerate() {
         for &v in &edge.vertices {
             vertex_edges[v].push(e);
+        }
+        for &f in &edge.faces {
+            face_edges[f].push(e);
         }
     }
     let mut vertex_convex: Vec<bool> = vertex_edges
@@ -477,6 +483,7 @@ fn build(
         faces,
         edges,
         vertex_edges,
+        face_edges,
         vertex_convex,
     })
 }
