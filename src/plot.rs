@@ -2,6 +2,7 @@
 //! paper's Fig. 19 (per state the maintaining / detaching / constraining DOFs in translation and
 //! rotation, the restricted DOFs, and each transition's statement).
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::dof::Triple;
@@ -18,6 +19,20 @@ pub struct PlotError(String);
 
 fn fail(error: impl std::fmt::Display) -> PlotError {
     PlotError(error.to_string())
+}
+
+/// The series' legend at `position`, framed on a light background.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    position: SeriesLabelPosition,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .draw()
+        .map_err(fail)
 }
 
 const MAINTAINING: RGBColor = RGBColor(76, 153, 0);
@@ -159,13 +174,7 @@ pub fn dof_timeline(recognition: &Recognition, title: &str) -> Result<String, Pl
                 )))
                 .map_err(fail)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(fail)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         // Colour key along the bottom edge.
         let mut x = 100;
         for (label, colour) in [
@@ -261,13 +270,7 @@ pub fn force_timeline(
                 )))
                 .map_err(fail)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(fail)?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         root.present().map_err(fail)?;
     }
     Ok(svg)

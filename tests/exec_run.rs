@@ -13,6 +13,26 @@ fn program(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// The statements of the paper's peg-in-hole task (Fig. 19), as the interpreter names them.
+const PAPERS_STATEMENTS: [&str; 7] = [
+    "make_contact",
+    "slide",
+    "move",
+    "make_contact",
+    "slide_rot",
+    "move_precise",
+    "make_contact",
+];
+
+/// The kinds of the statements a run executed.
+fn kinds(report: &RunReport) -> Vec<&str> {
+    report
+        .statements
+        .iter()
+        .map(|s| s.statement.as_str())
+        .collect()
+}
+
 fn run(path: &Path, offset: Perturbation) -> (RunReport, SimArm) {
     let mut loaded = LoadedProgram::load(path, None).expect("the program loads and checks");
     let task = loaded.task(None).expect("a task").clone();
@@ -169,23 +189,7 @@ fn compiled_real_recording() -> PathBuf {
 fn the_real_recordings_compiled_program_runs_to_the_seated_state() {
     let (report, _) = run(&compiled_real_recording(), Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
-    let kinds: Vec<&str> = report
-        .statements
-        .iter()
-        .map(|s| s.statement.as_str())
-        .collect();
-    assert_eq!(
-        kinds,
-        [
-            "make_contact",
-            "slide",
-            "move",
-            "make_contact",
-            "slide_rot",
-            "move_precise",
-            "make_contact"
-        ]
-    );
+    assert_eq!(kinds(&report), PAPERS_STATEMENTS);
     assert!(report
         .statements
         .iter()
@@ -226,23 +230,7 @@ fn the_papers_peg_in_hole_program_runs_to_the_seated_state_on_the_real_models() 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/peg_in_hole.skill");
     let (report, arm) = run(&path, Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
-    let kinds: Vec<&str> = report
-        .statements
-        .iter()
-        .map(|s| s.statement.as_str())
-        .collect();
-    assert_eq!(
-        kinds,
-        [
-            "make_contact",
-            "slide",
-            "move",
-            "make_contact",
-            "slide_rot",
-            "move_precise",
-            "make_contact"
-        ]
-    );
+    assert_eq!(kinds(&report), PAPERS_STATEMENTS);
     assert!(report
         .statements
         .iter()

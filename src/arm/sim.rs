@@ -139,6 +139,11 @@ impl SimArm {
         self.allowance_ticks
     }
 
+    /// Seconds simulated so far.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
     /// The commanded hand pose.
     pub fn hand(&self) -> Pose {
         self.hand
@@ -183,25 +188,28 @@ impl SimArm {
         let gain = self.settings.force_gain;
         let mut v = Vector::zeros();
         let mut omega = Vector::zeros();
+        // A velocity axis moves at its set-point; a force axis at the admittance law's speed.
+        let rate = |setpoint: Setpoint, axis: &Vector, spring: &Vector, max: f64| match setpoint {
+            Setpoint::Velocity(rate) => rate,
+            Setpoint::Force(target) => (gain * (target - spring.dot(axis))).clamp(-max, max),
+        };
         for i in 0..3 {
             let axis: Vector = command.linear_axes.column(i).into_owned();
-            let speed = match command.linear[i] {
-                Setpoint::Velocity(speed) => speed,
-                Setpoint::Force(force) => (gain * (force - spring_force.dot(&axis))).clamp(
-                    -self.settings.max_force_speed,
+            v += axis
+                * rate(
+                    command.linear[i],
+                    &axis,
+                    &spring_force,
                     self.settings.max_force_speed,
-                ),
-            };
-            v += axis * speed;
+                );
             let axis: Vector = command.angular_axes.column(i).into_owned();
-            let rate = match command.angular[i] {
-                Setpoint::Velocity(rate) => rate,
-                Setpoint::Force(torque) => (gain * (torque - spring_torque.dot(&axis))).clamp(
-                    -self.settings.max_torque_speed,
+            omega += axis
+                * rate(
+                    command.angular[i],
+                    &axis,
+                    &spring_torque,
                     self.settings.max_torque_speed,
-                ),
-            };
-            omega += axis * rate;
+                );
         }
         let centre = command.origin.coords;
         let step = Pose::from_parts(
@@ -209,6 +217,13 @@ impl SimArm {
             na::UnitQuaternion::from_scaled_axis(omega * dt),
         ) * Pose::translation(-centre.x, -centre.y, -centre.z);
         self.hand = step * self.hand;
+    }
+
+    /// The object's twist that would unload the spring: the hand's offset, rotation scaled.
+    fn free_twist(&self) -> [f64; 6] {
+        let (t, r) = self.deviation();
+        let r = r * ROTATION_SCALE;
+        [t.x, t.y, t.z, r.x, r.y, r.z]
     }
 
     /// The linearised contact constraints at the object's pose.
@@ -224,15 +239,7 @@ impl SimArm {
                 gap: c.gap,
             }
         };
-        let (free_t, free_r) = self.deviation();
-        let free = [
-            free_t.x,
-            free_t.y,
-            free_t.z,
-            free_r.x * ROTATION_SCALE,
-            free_r.y * ROTATION_SCALE,
-            free_r.z * ROTATION_SCALE,
-        ];
+        let free = self.free_twist();
         let predicted = |r: &Row| r.gap + dot6(&r.a, &free);
         self.rows.extend(set.regular().map(row));
         for g in 0..set.groups.len() {
@@ -250,9 +257,10 @@ impl SimArm {
     /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
     fn solve(&mut self) -> Result<[f64; 6], ArmError> {
         let allowance = self.settings.penetration_allowance;
+        let free = self.free_twist();
         // Bounded steps first; a contact that needs a larger push to resolve gets it unbounded.
         for (epsilon, bounded) in [(0.0, true), (allowance, true), (allowance, false)] {
-            match self.solve_with(epsilon, bounded) {
+            match self.solve_with(&free, epsilon, bounded) {
                 Ok(Some(u)) => {
                     self.allowance_ticks += usize::from(epsilon > 0.0);
                     return Ok(u);
@@ -271,22 +279,18 @@ impl SimArm {
         })
     }
 
-    fn solve_with(&self, epsilon: f64, bounded: bool) -> Result<Option<[f64; 6]>, ArmError> {
-        let (free_t, free_r) = self.deviation();
-        let free = [
-            free_t.x,
-            free_t.y,
-            free_t.z,
-            free_r.x * ROTATION_SCALE,
-            free_r.y * ROTATION_SCALE,
-            free_r.z * ROTATION_SCALE,
-        ];
+    fn solve_with(
+        &self,
+        free: &[f64; 6],
+        epsilon: f64,
+        bounded: bool,
+    ) -> Result<Option<[f64; 6]>, ArmError> {
         if self
             .rows
             .iter()
-            .all(|r| r.gap + dot6(&r.a, &free) >= -epsilon)
+            .all(|r| r.gap + dot6(&r.a, free) >= -epsilon)
         {
-            return Ok(Some(free));
+            return Ok(Some(*free));
         }
         let kt = self.settings.translational_stiffness;
         // N·m/rad → N·mm per (scaled) mm.

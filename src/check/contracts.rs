@@ -763,19 +763,10 @@ pub fn transition_holds(
 mod tests {
     use super::*;
 
-    fn indices(
-        t: [usize; 3],
-        r: [usize; 3],
-        restricted: [usize; 2],
-        singular: [usize; 2],
-    ) -> DofIndices {
-        DofIndices::new(t, r, restricted, singular)
-    }
-
     #[test]
     fn transitions_follow_the_design_table() {
-        let free = indices([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
-        let vertex = indices([2, 1, 0], [3, 0, 0], [1, 0], [0, 0]);
+        let free = DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
+        let vertex = DofIndices::new([2, 1, 0], [3, 0, 0], [1, 0], [0, 0]);
         assert!(
             transition_holds(
                 "translation",
@@ -790,7 +781,7 @@ mod tests {
         assert!(!transition_holds("rotation", "maintaining", "detaching", &free, &vertex, true).0);
         assert!(transition_holds("any", "detaching", "maintaining", &vertex, &free, true).0);
         // A vertex reaching an edge: singular, restricted translation grows.
-        let on_edge = indices([2, 1, 0], [3, 0, 0], [2, 0], [1, 0]);
+        let on_edge = DofIndices::new([2, 1, 0], [3, 0, 0], [2, 0], [1, 0]);
         assert!(
             transition_holds(
                 "translation",
@@ -802,7 +793,7 @@ mod tests {
             )
             .0
         );
-        let seated = indices([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
+        let seated = DofIndices::new([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
         assert!(transition_holds("any", "singular", "constraining", &on_edge, &seated, true).0);
         assert!(!transition_holds("any", "singular", "constraining", &vertex, &seated, true).0);
     }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use miette::{IntoDiagnostic, WrapErr};
 
-use super::{compile, example, Output};
+use super::{compile, example, run as run_command, Output};
 use crate::arm::sim::{SimArm, SimSettings};
 use crate::exec::{self, ExecError, LoadedProgram, RunOptions};
 use crate::lang::Report;
@@ -57,24 +57,11 @@ pub fn run(name: &str, out: &Path) -> miette::Result<Output> {
     };
     let report = exec::run(&mut loaded, &mut arm, &options)?;
     stdout.push_str("4. run in the simulator:\n");
-    for (i, statement) in report.statements.iter().enumerate() {
-        stdout.push_str(&format!(
-            "   {}\n",
-            statement.summary_line(&(i + 1).to_string())
-        ));
+    for line in run_command::summary(&report).lines() {
+        stdout.push_str(&format!("   {line}\n"));
     }
-    stdout.push_str(&format!(
-        "   {} in {:.3} s, final state `{}`\n",
-        if report.success { "success" } else { "FAILED" },
-        report.duration,
-        report.final_state
-    ));
-    if arm.allowance_ticks() > 0 {
-        stdout.push_str(&format!(
-            "   (the simulator let contacts rest up to {} mm deep in {} ticks: its clearance for the zero-clearance slot)\n",
-            arm.settings().penetration_allowance,
-            arm.allowance_ticks()
-        ));
+    for line in run_command::clearance_note(&arm).lines() {
+        stdout.push_str(&format!("   {line}\n"));
     }
 
     let trace_path = out.join("trace.csv");

@@ -73,6 +73,20 @@ fn stopping_on_error<T>(
 
 /// Runs `body` on the chosen arm, a simulator of `geometry` or the remote arm, holding the
 /// object at `start`.
+/// The clearance the simulator gave a zero-clearance fit, as a line for the output (empty when
+/// it needed none).
+pub(super) fn clearance_note(arm: &SimArm) -> String {
+    let settings = arm.settings();
+    match arm.allowance_ticks() {
+        0 => String::new(),
+        ticks => format!(
+            "note: the simulator let contacts rest up to {} mm deep in {ticks} of {} ticks (its clearance for a zero-clearance fit)\n",
+            settings.penetration_allowance,
+            (arm.time() / settings.period).round()
+        ),
+    }
+}
+
 /// What comes back is `body`'s result and a note for the output: the clearance the simulator
 /// gave a zero-clearance fit, if it needed any.
 fn on_arm<T>(
@@ -85,18 +99,14 @@ fn on_arm<T>(
 ) -> miette::Result<(T, String)> {
     Ok(match choice {
         ArmChoice::Sim => {
-            let settings = SimSettings::default();
-            let mut arm = SimArm::new(held.clone(), environment.clone(), *start, settings);
+            let mut arm = SimArm::new(
+                held.clone(),
+                environment.clone(),
+                *start,
+                SimSettings::default(),
+            );
             let result = stopping_on_error(&mut arm, body)?;
-            let note = match arm.allowance_ticks() {
-                0 => String::new(),
-                ticks => format!(
-                    "note: the simulator let contacts rest up to {} mm deep in {ticks} of {} ticks (its clearance for a zero-clearance fit)\n",
-                    settings.penetration_allowance,
-                    (arm.measure().map_or(0.0, |m| m.time) / settings.period).round()
-                ),
-            };
-            (result, note)
+            (result, clearance_note(&arm))
         }
         ArmChoice::Remote(address) => {
             let mut arm = connect(address, common, start)?;
@@ -164,7 +174,7 @@ fn write_trace(path: Option<&Path>, rows: &[exec::TraceRow]) -> Result<(), Outpu
     })
 }
 
-fn summary(report: &RunReport) -> String {
+pub(super) fn summary(report: &RunReport) -> String {
     let mut out = String::new();
     for (i, s) in report.statements.iter().enumerate() {
         out.push_str(&s.summary_line(&(i + 1).to_string()));

@@ -1030,10 +1030,7 @@ impl Interpreter<'_> {
             precise: false,
             comply_rotation: false,
         };
-        let before = self.target.replace(target.to_string());
-        let interrupted = self.motion(&press, mode)?;
-        self.target = before;
-        if interrupted.is_some() {
+        if self.motion(&press, mode)?.is_some() {
             return Ok(Some(false));
         }
         let pose = self.arm.measure()?.pose;
@@ -1151,37 +1148,15 @@ impl Interpreter<'_> {
         })
     }
 
-    fn contacts_at(&self, measurement: &Measurement) -> usize {
-        measurement.contacts.unwrap_or_else(|| {
-            contact::detect(
-                &self.program.geometry.held,
-                &self.program.geometry.environment,
-                &measurement.pose,
-                self.program.geometry.analyzer.settings(),
-            )
-            .contacts
-            .len()
-        })
-    }
-
-    /// The singular contacts at `pose` (contact detection only: no correction, no indices), by
-    /// feature pair.
-    fn singular_at(
-        &self,
-        pose: &Pose,
-    ) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+    /// The contacts at `pose` (contact detection only: no correction, no indices).
+    fn detect_at(&self, pose: &Pose) -> contact::ContactSet {
         let geometry = &self.program.geometry;
-        let set = contact::detect(
+        contact::detect(
             &geometry.held,
             &geometry.environment,
             pose,
             geometry.analyzer.settings(),
-        );
-        set.contacts
-            .iter()
-            .filter(|c| c.group.is_some())
-            .map(|c| c.pair())
-            .collect()
+        )
     }
 
     /// Precise position control (`precise`): before a precise motion the held object is brought
@@ -1281,11 +1256,10 @@ impl Interpreter<'_> {
         // where the contact it slides on reaches an edge, i.e. when a singular contact appears:
         // a quasi-static arm's pressing force need not drop when the support passes
         // continuously onto the next face.
-        let slide_start = (motion.press.is_some()
+        let mut slide_start = (motion.press.is_some()
             && (matches!(motion.linear, Some(Linear::Velocity { .. }))
                 || matches!(motion.angular, Some(Angular::Velocity { .. }))))
-        .then(|| self.singular_at(&start.pose));
-        let mut slide_start = slide_start;
+        .then(|| singular_pairs(&self.detect_at(&start.pose)));
         let mut previous = start.pose;
         let mut distance = 0.0;
         let mut angle = 0.0;
@@ -1317,7 +1291,14 @@ impl Interpreter<'_> {
             distance += (measurement.pose.translation.vector - previous.translation.vector).norm();
             angle += (measurement.pose.rotation * previous.rotation.inverse()).angle();
             previous = measurement.pose;
-            let contacts = self.contacts_at(&measurement);
+            // One detection per period at most: for the slide's watch, or to count the contacts
+            // when the arm does not report them.
+            let detected = (slide_start.is_some() || measurement.contacts.is_none())
+                .then(|| self.detect_at(&measurement.pose));
+            let contacts = measurement
+                .contacts
+                .or_else(|| detected.as_ref().map(|set| set.contacts.len()))
+                .unwrap_or(0);
             self.max_force = self.max_force.max(measurement.wrench.force.norm());
             if self.options.trace {
                 self.trace
@@ -1344,8 +1325,8 @@ impl Interpreter<'_> {
             if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
                 return Ok(None);
             }
-            if let Some(before) = &mut slide_start {
-                let now = self.singular_at(&measurement.pose);
+            if let (Some(before), Some(detected)) = (&mut slide_start, &detected) {
+                let now = singular_pairs(detected);
                 if now.iter().any(|pair| !before.contains(pair)) {
                     if self.reached_target(&measurement.pose)? {
                         return Ok(None);
@@ -1380,6 +1361,17 @@ struct Plan {
     /// Where the task frame's origin starts; it moves with the translation.
     base: Point,
     linear_dir: Vector,
+}
+
+/// The singular contacts of a contact set, by feature pair.
+fn singular_pairs(
+    set: &contact::ContactSet,
+) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+    set.contacts
+        .iter()
+        .filter(|c| c.group.is_some())
+        .map(|c| c.pair())
+        .collect()
 }
 
 /// An orthonormal basis whose first column is `first` (and second `second`, made orthogonal).

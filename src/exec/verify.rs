@@ -70,6 +70,21 @@ impl PlaneOwner {
             }
         }
     }
+
+    /// The two edges of an EE contact's plane.
+    fn edges(&self) -> Option<(Feature, Feature)> {
+        match *self {
+            PlaneOwner::Edges {
+                held, environment, ..
+            } => Some((held, environment)),
+            _ => None,
+        }
+    }
+}
+
+/// Two planes (unit normal, offset) within [`PLANE_ANGLE`] and `tolerance` of each other.
+fn close(a: (Vector, f64), b: (Vector, f64), tolerance: f64) -> bool {
+    a.0.dot(&b.0) >= PLANE_ANGLE.cos() && (a.1 - b.1).abs() <= tolerance
 }
 
 impl ContactPlane {
@@ -101,55 +116,30 @@ impl ContactPlane {
     /// The same plane: on the same held face, or through the same two edges, or else the same
     /// plane in the environment frame (which also matches the variants of one face contact).
     pub fn same(&self, other: &ContactPlane, tolerance: f64) -> bool {
-        let close = |n: &Vector, d: f64, m: &Vector, e: f64| {
-            n.dot(m) >= PLANE_ANGLE.cos() && (d - e).abs() <= tolerance
+        let same_edges = self.owner.edges().is_some() && self.owner.edges() == other.owner.edges();
+        let same_held_plane = match (self.owner.held_plane(), other.owner.held_plane()) {
+            (Some(a), Some(b)) => close(a, b, tolerance),
+            _ => false,
         };
-        if let (
-            PlaneOwner::Edges {
-                held, environment, ..
-            },
-            PlaneOwner::Edges {
-                held: other_held,
-                environment: other_environment,
-                ..
-            },
-        ) = (self.owner, other.owner)
-        {
-            if held == other_held && environment == other_environment {
-                return true;
-            }
-        }
-        if let (Some((n, d)), Some((m, e))) = (self.owner.held_plane(), other.owner.held_plane()) {
-            if close(&n, d, &m, e) {
-                return true;
-            }
-        }
-        close(&self.normal, self.offset, &other.normal, other.offset)
+        same_edges
+            || same_held_plane
+            || close(
+                (self.normal, self.offset),
+                (other.normal, other.offset),
+                tolerance,
+            )
     }
 
     /// The same plane owned the same way: a duplicate, which a plane set keeps once. (Merging
     /// planes that are only [`ContactPlane::same`] would drop what an owner lets match later.)
     fn duplicate(&self, other: &ContactPlane, tolerance: f64) -> bool {
-        let same_kind = matches!(
-            (self.owner, other.owner),
+        match (self.owner, other.owner) {
             (PlaneOwner::Environment, PlaneOwner::Environment)
-                | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. })
-                | (PlaneOwner::Edges { .. }, PlaneOwner::Edges { .. })
-        );
-        same_kind && self.same(other, tolerance) && {
-            match (self.owner, other.owner) {
-                (
-                    PlaneOwner::Edges {
-                        held, environment, ..
-                    },
-                    PlaneOwner::Edges {
-                        held: h,
-                        environment: e,
-                        ..
-                    },
-                ) => held == h && environment == e,
-                _ => true,
+            | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. }) => self.same(other, tolerance),
+            (PlaneOwner::Edges { .. }, PlaneOwner::Edges { .. }) => {
+                self.owner.edges() == other.owner.edges()
             }
+            _ => false,
         }
     }
 }
@@ -178,12 +168,14 @@ pub fn contact_planes(contacts: &ContactSet, pose: &Pose, tolerance: f64) -> Vec
     planes
 }
 
+/// Whether every plane of `a` is a plane of `b`.
+fn covered(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
+    a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
+}
+
 /// Whether two plane sets are the same (each plane of one is a plane of the other).
-pub fn same_planes(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
-    let covered = |a: &[ContactPlane], b: &[ContactPlane]| {
-        a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
-    };
-    covered(a, b) && covered(b, a)
+fn same_planes(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
+    covered(a, b, tolerance) && covered(b, a, tolerance)
 }
 
 impl StateSignature {
@@ -206,14 +198,11 @@ impl StateSignature {
 
     /// Whether `self` (reached) is the same contact state as `expected`.
     pub fn matches(&self, expected: &StateSignature, tolerance: f64) -> bool {
-        let covered = |a: &[ContactPlane], b: &[ContactPlane]| {
-            a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
-        };
         if expected.is_singular() {
             let turned = (self.observed.rotation.inverse() * expected.observed.rotation).angle();
             return self.is_singular()
                 && turned <= SINGULAR_ANGLE
-                && covered(&self.planes, &expected.planes);
+                && covered(&self.planes, &expected.planes, tolerance);
         }
         self.indices == expected.indices && same_planes(&self.planes, &expected.planes, tolerance)
     }

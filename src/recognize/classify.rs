@@ -241,15 +241,6 @@ pub fn statement(
 mod tests {
     use super::*;
 
-    fn indices(
-        t: [usize; 3],
-        r: [usize; 3],
-        restricted: [usize; 2],
-        singular: [usize; 2],
-    ) -> DofIndices {
-        DofIndices::new(t, r, restricted, singular)
-    }
-
     const NO_EVIDENCE: Evidence = Evidence {
         translation: 0.0,
         rotation: 0.0,
@@ -260,14 +251,14 @@ mod tests {
     #[test]
     fn the_papers_peg_in_hole_transitions() {
         use DofTransition::*;
-        let free = indices([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
-        let corner_on_top = indices([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
-        let corner_on_edge = indices([3, 0, 0], [3, 0, 0], [2, 2], [2, 2]);
-        let edge_on_side = indices([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
-        let two_edges = indices([1, 2, 0], [1, 2, 0], [2, 2], [0, 0]);
-        let at_the_mouth = indices([3, 0, 0], [3, 0, 0], [2, 3], [2, 3]);
-        let upright = indices([2, 0, 1], [1, 0, 2], [1, 2], [0, 0]);
-        let seated = indices([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
+        let free = DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
+        let corner_on_top = DofIndices::new([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
+        let corner_on_edge = DofIndices::new([3, 0, 0], [3, 0, 0], [2, 2], [2, 2]);
+        let edge_on_side = DofIndices::new([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
+        let two_edges = DofIndices::new([1, 2, 0], [1, 2, 0], [2, 2], [0, 0]);
+        let at_the_mouth = DofIndices::new([3, 0, 0], [3, 0, 0], [2, 3], [2, 3]);
+        let upright = DofIndices::new([2, 0, 1], [1, 0, 2], [1, 2], [0, 0]);
+        let seated = DofIndices::new([1, 1, 1], [0, 1, 2], [2, 3], [0, 0]);
         let slid = Evidence {
             translation: 20.0,
             rotation: 1.0,
@@ -342,9 +333,9 @@ mod tests {
     #[test]
     fn departing_and_rotational_contacts() {
         use DofTransition::*;
-        let free = indices([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
-        let on_floor = indices([2, 1, 0], [1, 2, 0], [1, 2], [0, 0]);
-        let edge_on_floor = indices([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
+        let free = DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
+        let on_floor = DofIndices::new([2, 1, 0], [1, 2, 0], [1, 2], [0, 0]);
+        let edge_on_floor = DofIndices::new([2, 1, 0], [2, 1, 0], [1, 1], [0, 0]);
         assert_eq!(
             dof_transitions(&on_floor, &free),
             [DetachingToMaintaining; 2]
@@ -366,7 +357,7 @@ mod tests {
             Statement::MakeContactRot
         );
         // A vertex hitting an edge from free space: singular detaching, a make-contact.
-        let vertex_on_edge = indices([3, 0, 0], [3, 0, 0], [2, 0], [2, 0]);
+        let vertex_on_edge = DofIndices::new([3, 0, 0], [3, 0, 0], [2, 0], [2, 0]);
         let got = dof_transitions(&free, &vertex_on_edge);
         assert_eq!(got, [MaintainingToSingularDetaching, Unchanged]);
         assert_eq!(

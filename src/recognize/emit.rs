@@ -47,13 +47,10 @@ pub fn program(recognition: &Recognition, context: &ProgramContext) -> Result<St
     );
     let _ = writeln!(text, "scene {:?}", context.scene);
     let _ = writeln!(text, "hold {} in {}\n", context.held, context.environment);
-    let approach = recognition.transitions.first().filter(|t| {
-        t.statement == Statement::MakeContact
-            && recognition
-                .states
-                .iter()
-                .any(|s| s.id == t.from && s.contacts.contacts.is_empty())
-    });
+    let approach = recognition
+        .transitions
+        .first()
+        .filter(|_| recognition.starts_at_approach);
     for state in &recognition.states {
         let _ = writeln!(text, "# {}", describe(state));
         if let Some(first) = approach.filter(|t| t.from == state.id) {

@@ -84,6 +84,8 @@ pub struct Recognition {
     pub states: Vec<State>,
     pub transitions: Vec<Transition>,
     pub merged: Vec<Merge>,
+    /// The first state's pose is the approach pose before the first make-contact (not a frame's).
+    pub starts_at_approach: bool,
 }
 
 /// Why a demonstration cannot be recognised.
@@ -334,17 +336,20 @@ pub fn recognize_with_progress(
     }
 
     let approach = settings.approach_mm * 1e-3 / metres_per_unit;
+    let mut starts_at_approach = false;
     if let (Some(first), Some(arrival)) = (segments.first(), first_arrival) {
         let poses: Vec<&Pose> = (first.first..=first.last)
             .map(|i| &frames[i].held_in_environment)
             .collect();
-        start_at_approach(&mut states, &mut transitions, &poses, &arrival, approach);
+        starts_at_approach =
+            start_at_approach(&mut states, &mut transitions, &poses, &arrival, approach);
     }
     Ok(Recognition {
         frames: frames.len(),
         states,
         transitions,
         merged,
+        starts_at_approach,
     })
 }
 
@@ -353,20 +358,20 @@ pub fn recognize_with_progress(
 /// motion also turns the part, which a translating make-contact does not. The direction is the
 /// demonstrated final approach: the chord from the last free frame (of `free_poses`, observed)
 /// at least `approach` from the `arrival` pose to it — the average over the whole free motion
-/// would come in from wherever the demonstration began.
+/// would come in from wherever the demonstration began. Whether the start was moved.
 fn start_at_approach(
     states: &mut [State],
     transitions: &mut [Transition],
     free_poses: &[&Pose],
     arrival: &Pose,
     approach: f64,
-) {
+) -> bool {
     let Some(first) = transitions.first_mut() else {
-        return;
+        return false;
     };
     if first.statement != Statement::MakeContact || !states[first.from].contacts.contacts.is_empty()
     {
-        return;
+        return false;
     }
     let chord = |pose: &&Pose| arrival.translation.vector - pose.translation.vector;
     let direction = free_poses
@@ -378,7 +383,7 @@ fn start_at_approach(
         .and_then(|d| d.try_normalize(1e-9))
         .or(first.parameters.direction);
     let Some(direction) = direction else {
-        return;
+        return false;
     };
     first.parameters.direction = Some(direction);
     let target = states[first.to].pose;
@@ -386,6 +391,7 @@ fn start_at_approach(
         crate::geom::na::Translation3::from(target.translation.vector - direction * approach),
         target.rotation,
     );
+    true
 }
 
 /// Half the diagonal of a polyhedron's bounding box.
