@@ -228,13 +228,13 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                let Some(c) = self.vertex_face_contact(v, f, false) else {
-                    continue;
-                };
+                // Cheapest test first: most pairs are far apart.
+                let c = vertex_face_geometry(self.held, self.env, v, f);
                 if c.gap.abs() <= self.settings.tolerance
                     && self
                         .env
                         .face_contains(f, &c.point, self.settings.boundary_tolerance)
+                    && self.vertex_face_valid(v, f, false)
                 {
                     self.set.contacts.push(c);
                 }
@@ -252,13 +252,12 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                let Some(c) = self.face_vertex_contact(u, g, false) else {
-                    continue;
-                };
+                let c = face_vertex_geometry(self.held, self.env, u, g);
                 if c.gap.abs() <= self.settings.tolerance
                     && self
                         .held
                         .face_contains(g, &c.point, self.settings.boundary_tolerance)
+                    && self.face_vertex_valid(u, g, false)
                 {
                     self.set.contacts.push(c);
                 }
@@ -321,6 +320,12 @@ impl<'a> Detector<'a> {
     /// contact, whose corners may sit on concave features); the gap is not checked. As a
     /// singular alternative (`separating`), the face's plane must separate the bodies locally.
     fn vertex_face_contact(&self, v: usize, f: usize, separating: bool) -> Option<Contact> {
+        self.vertex_face_valid(v, f, separating)
+            .then(|| vertex_face_geometry(self.held, self.env, v, f))
+    }
+
+    /// The test of [`Self::vertex_face_contact`], without the contact's geometry.
+    fn vertex_face_valid(&self, v: usize, f: usize, separating: bool) -> bool {
         let normal = self.env.faces[f].normal;
         let outside = self.held.shape.vertex_edges[v]
             .iter()
@@ -352,13 +357,18 @@ impl<'a> Detector<'a> {
                 .collect();
             supported_across_boundary(&normal, &across, &directions, self.slack)
         };
-        (outside || face_on_face || on_boundary)
-            .then(|| vertex_face_geometry(self.held, self.env, v, f))
+        outside || face_on_face || on_boundary
     }
 
     /// An FV contact of environment vertex `u` on held face `g`, if the environment near `u`
     /// stays outside the face, or if `u` is a corner of an environment face lying on `g`.
     fn face_vertex_contact(&self, u: usize, g: usize, separating: bool) -> Option<Contact> {
+        self.face_vertex_valid(u, g, separating)
+            .then(|| face_vertex_geometry(self.held, self.env, u, g))
+    }
+
+    /// The test of [`Self::face_vertex_contact`], without the contact's geometry.
+    fn face_vertex_valid(&self, u: usize, g: usize, separating: bool) -> bool {
         let held_normal = self.held.face_normals[g];
         let outside = self.env.vertex_edges[u]
             .iter()
@@ -393,8 +403,7 @@ impl<'a> Detector<'a> {
                 .collect();
             supported_across_boundary(&held_normal, &across, &directions, self.slack)
         };
-        (outside || face_on_face || on_boundary)
-            .then(|| face_vertex_geometry(self.held, self.env, u, g))
+        outside || face_on_face || on_boundary
     }
 
     /// The faces beyond the convex edges of `face` that pass within the boundary tolerance of
