@@ -11,8 +11,9 @@
 //!    `½ (u − Δ)ᵀ K (u − Δ)` (`Δ` the hand's offset from the object) subject to linearised
 //!    non-penetration `gap_i + a_i · u ≥ −ε` of every contact candidate within `contact_range`
 //!    (rows `a = (n, (p − o) × n)`; for a singular group the alternative that would separate
-//!    most); when the unconstrained `u = Δ` satisfies them the QP is skipped, otherwise it is
-//!    solved with clarabel;
+//!    most); when the unconstrained `u = Δ` satisfies them the QP is skipped, otherwise a few
+//!    active-set steps try the rows `u = Δ` violates, and clarabel solves the QP whenever those
+//!    steps do not end at a twist that passes the optimality conditions;
 //! 3. the measured wrench is the contact wrench on the object, `−K (hand − object)`: in
 //!    quasi-static equilibrium the sum of the contact forces, minus the spring force.
 //!
@@ -32,6 +33,10 @@ use crate::solver::Solution;
 use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
 use crate::contact::{self, ContactSettings};
 use crate::geom::{na, Polyhedron, Pose, Vector};
+
+/// mm: how far the active-set shortcut's twist may miss a row (clarabel's control accuracy is
+/// 1e-7).
+const TOLERANCE: f64 = 1e-9;
 
 /// Rotations enter the QP as `L · ω` so that both blocks of the twist are in millimetres.
 const ROTATION_SCALE: f64 = 50.0;
@@ -228,7 +233,8 @@ impl SimArm {
 
     /// The linearised contact constraints at the object's pose.
     fn constraints(&mut self) {
-        self.rows.clear();
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.clear();
         let set = contact::detect(&self.held, &self.environment, &self.object, &self.detection);
         let origin = self.object.translation.vector;
         let row = |c: &contact::Contact| {
@@ -241,7 +247,7 @@ impl SimArm {
         };
         let free = self.free_twist();
         let predicted = |r: &Row| r.gap + dot6(&r.a, &free);
-        self.rows.extend(set.regular().map(row));
+        rows.extend(set.regular().map(row));
         for g in 0..set.groups.len() {
             // A singular contact is a disjunction: it holds when any alternative does, so the
             // one that would separate most is the binding one.
@@ -249,8 +255,9 @@ impl SimArm {
                 .alternatives(g)
                 .map(row)
                 .max_by(|a, b| predicted(a).total_cmp(&predicted(b)));
-            self.rows.extend(best);
+            rows.extend(best);
         }
+        self.rows = rows;
     }
 
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
@@ -279,6 +286,14 @@ impl SimArm {
         })
     }
 
+    /// The QP's diagonal: the spring's stiffness per twist component (rotation scaled).
+    fn stiffness(&self) -> [f64; 6] {
+        let kt = self.settings.translational_stiffness;
+        // N·m/rad → N·mm per (scaled) mm.
+        let kr = self.settings.rotational_stiffness * 1e3 / (ROTATION_SCALE * ROTATION_SCALE);
+        [kt, kt, kt, kr, kr, kr]
+    }
+
     fn solve_with(
         &self,
         free: &[f64; 6],
@@ -292,10 +307,20 @@ impl SimArm {
         {
             return Ok(Some(*free));
         }
-        let kt = self.settings.translational_stiffness;
-        // N·m/rad → N·mm per (scaled) mm.
-        let kr = self.settings.rotational_stiffness * 1e3 / (ROTATION_SCALE * ROTATION_SCALE);
-        let stiffness = [kt, kt, kt, kr, kr, kr];
+        match self.solve_active_set(free, epsilon, bounded) {
+            Some(u) => Ok(Some(u)),
+            None => self.solve_qp(free, epsilon, bounded),
+        }
+    }
+
+    /// The tick's QP through clarabel.
+    fn solve_qp(
+        &self,
+        free: &[f64; 6],
+        epsilon: f64,
+        bounded: bool,
+    ) -> Result<Option<[f64; 6]>, ArmError> {
+        let stiffness = self.stiffness();
         let p = CscMatrix::new(
             6,
             6,
@@ -304,13 +329,24 @@ impl SimArm {
             stiffness.to_vec(),
         );
         let q: Vec<f64> = (0..6).map(|i| -stiffness[i] * free[i]).collect();
-        let m = self.rows.len();
+        // Within the step bounds a row far enough away cannot bind: leave it out.
+        let reach = |r: &Row| -> f64 {
+            (0..6)
+                .map(|j| r.a[j].abs() * (free[j].abs() + STEP_MARGIN))
+                .sum()
+        };
+        let contact_rows: Vec<&Row> = self
+            .rows
+            .iter()
+            .filter(|r| !bounded || r.gap + epsilon < reach(r))
+            .collect();
+        let m = contact_rows.len();
         let mut colptr = Vec::with_capacity(7);
         let mut rowval = Vec::with_capacity(6 * m + 12);
         let mut nzval = Vec::with_capacity(6 * m + 12);
         colptr.push(0);
         for j in 0..6 {
-            for (i, r) in self.rows.iter().enumerate() {
+            for (i, r) in contact_rows.iter().enumerate() {
                 if r.a[j] != 0.0 {
                     rowval.push(i);
                     nzval.push(-r.a[j]);
@@ -325,7 +361,7 @@ impl SimArm {
         }
         let rows = if bounded { m + 12 } else { m };
         let a = CscMatrix::new(rows, 6, colptr, rowval, nzval);
-        let mut b: Vec<f64> = self.rows.iter().map(|r| r.gap + epsilon).collect();
+        let mut b: Vec<f64> = contact_rows.iter().map(|r| r.gap + epsilon).collect();
         if bounded {
             for x in free {
                 let bound = x.abs() + STEP_MARGIN;
@@ -338,6 +374,91 @@ impl SimArm {
             Ok(Solution::Infeasible) => Ok(None),
             Err(status) => Err(ArmError::Solver { status }),
         }
+    }
+
+    /// The QP's optimum by a few steps of an active-set method, starting from the rows the free
+    /// twist violates: those bind while the hand presses into or slides along the same contacts
+    /// (most ticks). Each step holds the active rows at `−ε` with least spring energy, then
+    /// drops rows that pull (negative multiplier) or adds rows still violated. A twist is
+    /// accepted only if it satisfies the optimality conditions (multipliers non-negative, every
+    /// row and step bound held): it is then the QP's unique minimum, found without setting up
+    /// an interior-point solve. Otherwise (`None`) clarabel solves the QP.
+    fn solve_active_set(&self, free: &[f64; 6], epsilon: f64, bounded: bool) -> Option<[f64; 6]> {
+        const STEPS: usize = 4;
+        let violated = |u: &[f64; 6]| {
+            (0..self.rows.len())
+                .filter(|&i| self.rows[i].gap + dot6(&self.rows[i].a, u) < -epsilon - TOLERANCE)
+                .collect::<Vec<usize>>()
+        };
+        let mut active = violated(free);
+        for _ in 0..STEPS {
+            // More binding rows than the twist has components: a part held on all sides in a
+            // fit. Where the fit has zero width, clarabel finds no interior point and reports
+            // it infeasible, so that the simulator gives its clearance; this method would find
+            // the zero-width twist exactly and wedge the part.
+            if active.len() > 6 {
+                return None;
+            }
+            let (u, multipliers) = self.least_energy_on(&active, free, epsilon)?;
+            let pulling: Vec<usize> = (0..active.len())
+                .filter(|&i| multipliers[i] < -TOLERANCE)
+                .collect();
+            if !pulling.is_empty() {
+                // Release the row pulling hardest; the next step re-checks the rest.
+                let worst = pulling
+                    .into_iter()
+                    .min_by(|&i, &j| multipliers[i].total_cmp(&multipliers[j]))?;
+                active.remove(worst);
+                continue;
+            }
+            let still_violated = violated(&u);
+            if still_violated.is_empty() {
+                let within_bounds = !bounded
+                    || u.iter()
+                        .zip(free)
+                        .all(|(x, f)| x.abs() <= f.abs() + STEP_MARGIN);
+                return within_bounds.then_some(u);
+            }
+            for i in still_violated {
+                if !active.contains(&i) {
+                    active.push(i);
+                }
+            }
+        }
+        None
+    }
+
+    /// The least-energy twist holding rows `active` at `−ε`, and their multipliers; `None` if
+    /// the rows contradict each other. In the spring's metric (u = free + K^-½ w, B = A K^-½)
+    /// it is w = B⁺ r with r = −gap − ε − A free, and λ = (B⁺)ᵀ B⁺ r; a face on a face gives
+    /// dependent rows, hence the pseudo-inverse.
+    fn least_energy_on(
+        &self,
+        active: &[usize],
+        free: &[f64; 6],
+        epsilon: f64,
+    ) -> Option<([f64; 6], Vec<f64>)> {
+        if active.is_empty() {
+            return Some((*free, Vec::new()));
+        }
+        let rows: Vec<&Row> = active.iter().map(|&i| &self.rows[i]).collect();
+        let scale = self.stiffness().map(|k| k.sqrt().recip());
+        let b = na::DMatrix::from_fn(rows.len(), 6, |i, k| rows[i].a[k] * scale[k]);
+        let r = na::DVector::from_fn(rows.len(), |i, _| {
+            -rows[i].gap - epsilon - dot6(&rows[i].a, free)
+        });
+        let svd = b.try_svd(true, true, f64::EPSILON, 200)?;
+        let pseudo_inverse = svd.pseudo_inverse(TOLERANCE).ok()?;
+        let w = &pseudo_inverse * &r;
+        let multipliers = (pseudo_inverse.transpose() * &w).as_slice().to_vec();
+        let mut u = *free;
+        for k in 0..6 {
+            u[k] += scale[k] * w[k];
+        }
+        let consistent = rows
+            .iter()
+            .all(|r| (r.gap + dot6(&r.a, &u) + epsilon).abs() <= TOLERANCE);
+        consistent.then_some((u, multipliers))
     }
 
     /// One tick: hand, then object, then the contact count.
@@ -425,6 +546,73 @@ mod tests {
             linear_axes: na::Matrix3::from_columns(&[x.into_inner(), y, z]),
             linear: [setpoint, Setpoint::Velocity(0.0), Setpoint::Velocity(0.0)],
             ..HybridCommand::hold()
+        }
+    }
+
+    /// The box resting tilted on the table, the hand displaced from it by `hand` (mm, rad).
+    fn tilted_box_pulled(tilt: [f64; 2], hand: [f64; 6]) -> SimArm {
+        let mut arm = box_over_floor(0.0);
+        let rotation = na::UnitQuaternion::from_scaled_axis(Vector::new(tilt[0], tilt[1], 0.0));
+        arm.object = Pose::from_parts(na::Translation3::new(0.0, 0.0, 0.2), rotation);
+        arm.hand = Pose::from_parts(
+            na::Translation3::new(hand[0], hand[1], 0.2 + hand[2]),
+            na::UnitQuaternion::from_scaled_axis(Vector::new(hand[3], hand[4], hand[5])) * rotation,
+        );
+        arm.constraints();
+        arm
+    }
+
+    #[test]
+    fn pressing_down_takes_the_active_set_shortcut_to_clarabels_optimum() {
+        let arm = tilted_box_pulled([0.0, 0.0], [0.5, -0.3, -2.0, 0.0, 0.0, 0.0]);
+        let free = arm.free_twist();
+        let shortcut = arm.solve_active_set(&free, 0.0, true).expect("shortcut");
+        let qp = arm
+            .solve_qp(&free, 0.0, true)
+            .expect("solves")
+            .expect("feasible");
+        for k in 0..6 {
+            assert!((shortcut[k] - qp[k]).abs() < 1e-5, "{shortcut:?} vs {qp:?}");
+        }
+        // The box comes down onto the table and slides with the hand.
+        assert!((shortcut[2] + 0.2).abs() < 1e-9 && (shortcut[0] - 0.5).abs() < 1e-9);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_active_set_shortcut_answers_only_with_clarabels_optimum(
+            tilt in proptest::array::uniform2(-0.1f64..0.1),
+            shift in proptest::array::uniform3(-3.0f64..3.0),
+            turn in proptest::array::uniform3(-0.1f64..0.1),
+            epsilon in proptest::sample::select(vec![0.0, 0.05]),
+            bounded: bool,
+        ) {
+            let hand = [shift[0], shift[1], shift[2], turn[0], turn[1], turn[2]];
+            let arm = tilted_box_pulled(tilt, hand);
+            let free = arm.free_twist();
+            if let Some(shortcut) = arm.solve_active_set(&free, epsilon, bounded) {
+                let qp = arm.solve_qp(&free, epsilon, bounded).expect("solves");
+                let qp = qp.expect("the shortcut's twist is feasible, so is the QP");
+                // Feasible, and no more spring energy than clarabel's answer (which is exact
+                // to its control accuracy only): the minimum.
+                let stiffness = arm.stiffness();
+                let energy = |u: &[f64; 6]| -> f64 {
+                    (0..6).map(|k| 0.5 * stiffness[k] * (u[k] - free[k]).powi(2)).sum()
+                };
+                for r in &arm.rows {
+                    proptest::prop_assert!(r.gap + dot6(&r.a, &shortcut) >= -epsilon - 1e-9);
+                }
+                proptest::prop_assert!(
+                    energy(&shortcut) <= energy(&qp) + 1e-6,
+                    "{:?} vs {:?}", shortcut, qp
+                );
+                for k in 0..6 {
+                    proptest::prop_assert!(
+                        (shortcut[k] - qp[k]).abs() < 1e-3,
+                        "{:?} vs {:?}", shortcut, qp
+                    );
+                }
+            }
         }
     }
 
