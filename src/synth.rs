@@ -118,24 +118,28 @@ pub fn box_corner() -> Synthetic {
     }
 }
 
-/// A 20 mm square peg into a blind square hole 24 mm wide (2 mm clearance per side, a loose
-/// locating fit) by tilt-and-slide. Leaning back 20° (its top towards +x, where it comes from),
-/// its lowest edge is set down on the block beside the hole and slid to the hole's near rim;
-/// there it drops in, its trailing face sliding down the near rim, until its far bottom edge
-/// meets the far wall (the classic two-point contact). It is turned upright about that edge,
-/// which lays its leading face flat on the far wall, then pushed down that wall to the floor.
+/// A 20 mm square peg into a blind square hole 30 mm wide and 30 mm deep by tilt-and-slide.
+/// Leaning back 30° (its top towards +x, where it comes from), its lowest edge is set down on
+/// the block beside the hole and slid to the hole's near rim; there it drops in, its trailing
+/// face sliding down the near rim, until its far bottom edge meets the far wall (the classic
+/// two-point contact). It is lifted 3 mm, that edge sliding up the far wall, and turned upright
+/// about it, which leaves the rim and lays its leading face flat on the far wall; then it is
+/// pushed down that wall to the floor.
 ///
-/// The clearance keeps the peg's corners (y = ±10) off the rim's saddle corners (y = ±12),
-/// so the edge landing on the rim puts them on a convex rim edge's interior, where contact
-/// detection forms singular groups. It exceeds the scene's 1.5 mm contact tolerance by a noise
-/// margin: within tolerance of two opposite walls at once, the pose correction pushes the peg
-/// onto one of them and its corners back onto the saddle corners; and the tolerance must exceed
-/// the tracking noise. So recognition holds only to about 0.25 mm of noise (BENCHMARKS.md). The turn is quick (0.4 s) because
-/// the recognizer has no rotational `depart`: a long turn on the far edge alone, after the
-/// near rim has let go by rotation, compiles to a `depart` that `apo check` rejects.
+/// The clearance (5 mm per side) keeps the peg's corners (y = ±10) off the rim's saddle
+/// corners (y = ±15), so the edge landing on the rim puts them on a convex rim edge's interior,
+/// where contact detection forms singular groups; and it is twice the scene's 2.5 mm contact
+/// tolerance, so that 1 mm of tracking noise does not bring the opposite wall within it. The
+/// turn takes a second and the states a second or so each, so that noise does not merge or
+/// split them. The lift makes the `depart` from the rim a translation (`depart` does not turn):
+/// the rim lets go in the turn's first frames, and the demonstrated motion there is the lift.
 pub fn square_peg() -> Synthetic {
-    let half = 12.0;
-    let tilt = 20f64.to_radians();
+    const LIFT: f64 = 3.0;
+    // 5 mm of clearance per side: twice the contact tolerance, so that 1 mm of tracking noise
+    // does not bring the opposite wall within it.
+    let half = 15.0;
+    let depth = 30.0;
+    let tilt = 30f64.to_radians();
     // The peg leaning back by `angle` with its lowest edge (peg frame x = 10, z = 0) at (x, z).
     let leaning = |angle: f64, x: f64, z: f64| {
         let (c, s) = (angle.cos(), angle.sin());
@@ -159,37 +163,40 @@ pub fn square_peg() -> Synthetic {
         // Slid left until it is on the near rim.
         (leaning(tilt, half, 0.0), 10),
         // Dropped in, the trailing face sliding down the near rim, to the far wall.
-        (leaning(tilt, lowest_x, lowest_z), 8),
+        (leaning(tilt, lowest_x, lowest_z), 12),
+        // Lifted off the near rim, the far bottom edge sliding up the far wall.
+        (far_edge_at(tilt, -half, far_z + LIFT), 5),
     ];
-    // Turned upright about the far bottom edge.
-    let turns = 4;
+    // Turned upright about the far bottom edge in a second.
+    let turns = 10;
     for k in 1..=turns {
         frames.push((
-            far_edge_at(tilt * (1.0 - k as f64 / turns as f64), -half, far_z),
+            far_edge_at(tilt * (1.0 - k as f64 / turns as f64), -half, far_z + LIFT),
             1,
         ));
     }
-    // Pushed down the far wall to the hole's floor (z = −20) and held there.
-    let seated = Pose::translation(10.0 - half, 0.0, -20.0);
+    // Pushed down the far wall to the hole's floor and held there.
+    let seated = Pose::translation(10.0 - half, 0.0, -depth);
     frames.push((seated, 12));
     frames.push((seated, 5));
     let w = [-40.0, -half, half, 40.0];
     Synthetic {
         name: "square-peg",
-        description: "A 20 mm square peg into a 24 mm blind square hole by tilt-and-slide: \
-                      leaning back 20 degrees, its lowest edge set down beside the hole and slid \
-                      to the near rim, dropped in along that rim until its far bottom edge meets \
-                      the far wall, turned upright about that edge and pushed down the far wall \
-                      to the bottom.",
+        description: "A 20 mm square peg into a 30 mm wide, 30 mm deep blind square hole by \
+                      tilt-and-slide: leaning back 30 degrees, its lowest edge set down beside \
+                      the hole and slid to the near rim, dropped in along that rim until its far \
+                      bottom edge meets the far wall, turned upright about that edge (leaving \
+                      the rim) until its face lies on the far wall, and pushed down the far \
+                      wall to the bottom.",
         held_name: "peg",
         environment_name: "block",
         held: shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]),
-        environment: shapes::rectilinear(&w, &w, &[-30.0, -20.0, 0.0], |i, j, k| {
+        environment: shapes::rectilinear(&w, &w, &[-depth - 10.0, -depth, 0.0], |i, j, k| {
             k == 0 || !(i == 1 && j == 1)
         }),
         truth: keyframes(&frames),
         period: 0.1,
-        tolerance: 1.5,
+        tolerance: 2.5,
     }
 }
 

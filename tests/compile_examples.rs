@@ -120,10 +120,11 @@ fn the_square_peg_example_compiles_to_land_slide_drop_turn_and_push_down() {
         &root().join("examples/square-peg/scene.toml"),
         &[],
     );
-    // The real recording's sequence, but the peg enters the loose hole by a tolerant `move`.
+    // Land, slide to the rim, drop in (a tolerant `move` into the loose hole), meet the far
+    // wall, leave the rim, turn the face onto the far wall, push down to the floor.
     assert_eq!(
         statements(&report).join(", "),
-        "make_contact, slide, move, make_contact, slide_rot, move, make_contact"
+        "make_contact, slide, move, make_contact, depart, make_contact_rot, make_contact"
     );
     insta::assert_snapshot!("square_peg_program", program);
     insta::assert_json_snapshot!("square_peg_report", report);

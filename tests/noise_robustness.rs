@@ -1,7 +1,5 @@
-//! The recognizer's target against tracking noise (issue 4): on the shipped synthetic tasks the
+//! The recognizer's target against tracking noise (issue 4): on every shipped synthetic task the
 //! compiled statement sequence is exactly the noise-free one for every seed up to 1 mm / 0.5°.
-//! The square peg falls short of it (its hole's 2 mm clearance caps the contact tolerance at
-//! 1.5 mm) and is held to what it meets: every seed right up to 0.25 mm / 0.125°.
 //! (`cargo run --release --example noise_study` sweeps further; BENCHMARKS.md has the figures.)
 
 use apo::recognize::{recognize, RecognizerSettings, Statement};
@@ -17,7 +15,7 @@ fn statements(name: &str, noise: Noise, seed: u64) -> Vec<Statement> {
 
 #[test]
 fn every_seed_is_right_up_to_one_millimetre_and_half_a_degree() {
-    for name in EXAMPLES.into_iter().filter(|&name| name != "square-peg") {
+    for name in EXAMPLES {
         let truth = statements(name, Noise::NONE, 0);
         assert!(truth.len() >= 3, "{name}: {truth:?}");
         for (mm, deg) in [(0.5, 0.25), (1.0, 0.5)] {
@@ -28,21 +26,6 @@ fn every_seed_is_right_up_to_one_millimetre_and_half_a_degree() {
                     "{name} at {mm} mm / {deg}°, seed {seed}"
                 );
             }
-        }
-    }
-}
-
-#[test]
-fn the_square_peg_is_right_for_every_seed_up_to_a_quarter_millimetre() {
-    let truth = statements("square-peg", Noise::NONE, 0);
-    assert_eq!(truth.len(), 7, "{truth:?}");
-    for (mm, deg) in [(0.15, 0.15), (0.25, 0.125)] {
-        for seed in 1..=10 {
-            assert_eq!(
-                statements("square-peg", Noise::new(mm, deg), seed),
-                truth,
-                "square-peg at {mm} mm / {deg}°, seed {seed}"
-            );
         }
     }
 }

@@ -94,14 +94,15 @@ fn the_box_is_set_down_then_pushed_into_a_wall_and_into_the_corner() {
 #[test]
 fn the_square_peg_is_tilted_slid_dropped_turned_upright_and_pushed_down() {
     assert_eq!(
-        indices_at("square-peg", &[1, 15, 21, 24, 29, 31, 38, 48]),
+        indices_at("square-peg", &[1, 15, 21, 27, 33, 36, 43, 48, 60]),
         [
             "t(3,0,0) r(3,0,0)", // free
             "t(2,1,0) r(2,1,0)", // lowest edge on the block's top
             "t(3,0,0) r(3,0,0)", // that edge on the near rim (singular, corners inside the rim edge)
             "t(2,1,0) r(2,1,0)", // trailing face sliding down the near rim
             "t(1,2,0) r(1,2,0)", // two-point: near rim and far bottom edge on the far wall
-            "t(2,1,0) r(2,1,0)", // turning about the far bottom edge
+            "t(1,2,0) r(1,2,0)", // lifting: the rim 1 mm off, within the 2.5 mm tolerance
+            "t(2,1,0) r(2,1,0)", // turning about the far bottom edge, the rim left behind
             "t(2,1,0) r(1,2,0)", // upright, leading face flat on the far wall
             "t(1,2,0) r(0,3,0)", // on the floor against the far wall
         ]

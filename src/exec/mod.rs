@@ -1260,6 +1260,13 @@ impl Interpreter<'_> {
             && (matches!(motion.linear, Some(Linear::Velocity { .. }))
                 || matches!(motion.angular, Some(Angular::Velocity { .. }))))
         .then(|| singular_pairs(&self.detect_at(&start.pose)));
+        // A free turn (a `make_contact_rot`) also ends where it makes the target's contacts:
+        // through the compliant wrist a face turned flat onto a wall raises the force only
+        // slowly, and turning on would tip the part off the face it was to lay down.
+        let mut turn_start = (motion.press.is_none()
+            && motion.linear.is_none()
+            && matches!(motion.angular, Some(Angular::Velocity { .. })))
+        .then(|| contact_pairs(&self.detect_at(&start.pose)));
         let mut previous = start.pose;
         let mut distance = 0.0;
         let mut angle = 0.0;
@@ -1293,8 +1300,9 @@ impl Interpreter<'_> {
             previous = measurement.pose;
             // One detection per period at most: for the slide's watch, or to count the contacts
             // when the arm does not report them.
-            let detected = (slide_start.is_some() || measurement.contacts.is_none())
-                .then(|| self.detect_at(&measurement.pose));
+            let detected =
+                (slide_start.is_some() || turn_start.is_some() || measurement.contacts.is_none())
+                    .then(|| self.detect_at(&measurement.pose));
             let contacts = measurement
                 .contacts
                 .or_else(|| detected.as_ref().map(|set| set.contacts.len()))
@@ -1335,6 +1343,15 @@ impl Interpreter<'_> {
                     before.extend(now);
                 }
             }
+            if let (Some(before), Some(detected)) = (&mut turn_start, &detected) {
+                let now = contact_pairs(detected);
+                if now.iter().any(|pair| !before.contains(pair)) {
+                    if self.reached_target(&measurement.pose)? {
+                        return Ok(None);
+                    }
+                    before.extend(now);
+                }
+            }
             let linear_done = plan
                 .linear_total
                 .is_none_or(|total| travelled >= total - 1e-12);
@@ -1372,6 +1389,13 @@ fn singular_pairs(
         .filter(|c| c.group.is_some())
         .map(|c| c.pair())
         .collect()
+}
+
+/// The feature pairs of every contact of `set`.
+fn contact_pairs(
+    set: &contact::ContactSet,
+) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+    set.contacts.iter().map(|c| c.pair()).collect()
 }
 
 /// An orthonormal basis whose first column is `first` (and second `second`, made orthogonal).

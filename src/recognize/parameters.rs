@@ -29,7 +29,8 @@ use super::RecognizerSettings;
 /// The parameters of one statement, in the environment frame and scene units.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StatementParameters {
-    /// Unit translation direction (within the source state's maintaining translations), if the
+    /// Unit translation direction (within the source state's maintaining translations, or for a
+    /// `depart` the part of the motion that pushes into none of its contacts), if the
     /// demonstrated motion has a component there.
     pub direction: Option<Vector>,
     /// The demonstrated displacement of the contact point (scene units).
@@ -62,10 +63,17 @@ pub(crate) struct End<'a> {
 /// What one transition's geometry gives: the parameters and the classification evidence.
 pub(crate) struct Measured {
     pub direction: Option<Vector>,
+    /// The demonstrated displacement less its components into the source's contacts, if it
+    /// lifts one of them off: a `depart`'s direction, which leaves the maintaining space.
+    pub departing: Option<Vector>,
     pub displacement: Vector,
     pub rotation_axis: Option<Vector>,
     pub rotation_angle: f64,
     pub rotation_centre: Option<Point>,
+    /// The same axis moved across by maintaining translations to pass nearest the contacts: the
+    /// centre of a turn on contacts (`make_contact_rot`, `slide_rot`), which the arm turns
+    /// about without compliance along those translations.
+    pub rotation_centre_at_contacts: Option<Point>,
     /// Newly restricted translation and rotation (rad, not yet scaled by the length).
     pub restricted_translation: f64,
     pub restricted_rotation: f64,
@@ -99,6 +107,24 @@ fn orthonormal(vectors: impl Iterator<Item = Vector>) -> Vec<Vector> {
     basis
 }
 
+/// `v` less its components into the contacts of `normals` (alternating projections onto the
+/// half-spaces `v · n ≥ 0`), if what remains lifts one of them off.
+fn lifting_off(v: &Vector, normals: &[Vector]) -> Option<Vector> {
+    let mut away = *v;
+    for _ in 0..8 {
+        for n in normals {
+            let into = away.dot(n);
+            if into < 0.0 {
+                away -= n * into;
+            }
+        }
+    }
+    let length = away.norm();
+    let lifts = normals.iter().any(|n| away.dot(n) > 1e-6 * length);
+    let pushes = normals.iter().any(|n| away.dot(n) < -1e-9 * length);
+    (length > 1e-9 * (1.0 + v.norm()) && lifts && !pushes).then(|| away / length)
+}
+
 fn project(v: &Vector, basis: &[Vector]) -> Vector {
     basis.iter().map(|b| b * b.dot(v)).sum()
 }
@@ -118,7 +144,13 @@ pub(crate) fn measure(
     let displacement = point - motion.inverse_transform_point(&point);
     let rotation = motion.rotation.scaled_axis();
 
-    let spaces = motion_spaces(&regular(source.contacts))?;
+    let source_contacts = regular(source.contacts);
+    let normals: Vec<Vector> = source_contacts
+        .iter()
+        .map(|c| c.normal.into_inner())
+        .collect();
+    let departing = lifting_off(&displacement, &normals);
+    let spaces = motion_spaces(&source_contacts)?;
     let translations = spaces.translations.clone();
     let axes = orthonormal(spaces.twists.iter().map(|t| t.omega));
     let along = project(&displacement, &translations);
@@ -147,7 +179,16 @@ pub(crate) fn measure(
             let on_axis = Point::from(omega.cross(&v) / length);
             let unit = omega.normalize();
             let reference = centroid(source.contacts).unwrap_or(point);
-            on_axis + unit * unit.dot(&(reference - on_axis))
+            let along_axis = on_axis + unit * unit.dot(&(reference - on_axis));
+            // Across the axis by any maintaining translation t too (the axis through
+            // c + ω̂ × t turns the same way up to t): the centre nearest the contacts.
+            let shifts = orthonormal(
+                std::iter::once(unit).chain(translations.iter().map(|t| unit.cross(t))),
+            );
+            (
+                along_axis,
+                on_axis + project(&(reference - on_axis), &shifts),
+            )
         })
     });
 
@@ -158,10 +199,12 @@ pub(crate) fn measure(
     let newly_restricted_rotation = about - project(&about, &free_axes);
     Ok(Measured {
         direction,
+        departing,
         displacement,
         rotation_axis,
         rotation_angle: about.norm(),
-        rotation_centre,
+        rotation_centre: rotation_centre.map(|(along_axis, _)| along_axis),
+        rotation_centre_at_contacts: rotation_centre.map(|(_, nearest)| nearest),
         restricted_translation: newly_restricted_translation.norm(),
         restricted_rotation: newly_restricted_rotation.norm(),
     })
@@ -179,11 +222,17 @@ pub(crate) fn parameters(
         Statement::Slide | Statement::SlideRot | Statement::Depart
     );
     StatementParameters {
-        direction: measured.direction,
+        direction: match statement {
+            Statement::Depart => measured.departing.or(measured.direction),
+            _ => measured.direction,
+        },
         displacement: measured.displacement,
         rotation_axis: measured.rotation_axis,
         rotation_angle: measured.rotation_angle,
-        rotation_centre: measured.rotation_centre,
+        rotation_centre: match statement {
+            Statement::MakeContactRot | Statement::SlideRot => measured.rotation_centre_at_contacts,
+            _ => measured.rotation_centre,
+        },
         speed: settings.speed_mm_per_s * 1e-3 / metres_per_unit,
         rotation_speed: settings.rotation_speed_deg_per_s.to_radians(),
         force_threshold: if slides {
@@ -194,5 +243,24 @@ pub(crate) fn parameters(
         press_force: matches!(statement, Statement::Slide | Statement::SlideRot)
             .then_some(settings.press_force),
         guard_force: settings.guard_force,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_depart_keeps_the_part_of_the_motion_that_pushes_into_no_contact() {
+        // The square peg's two-point contact: a far wall (normal +x) and a rim on its tilted
+        // face; lifted while pressed a little into the wall.
+        let wall = Vector::x();
+        let rim = Vector::new(-(30f64.to_radians().cos()), 0.0, 30f64.to_radians().sin());
+        let lift = Vector::new(-0.3, 0.0, 3.0);
+        let away = lifting_off(&lift, &[wall, rim]).expect("lifts the rim off");
+        assert!((away - Vector::z()).norm() < 1e-12, "{away}");
+        // Straight into the wall, or along both contacts, lifts nothing off.
+        assert_eq!(lifting_off(&-Vector::x(), &[wall, rim]), None);
+        assert_eq!(lifting_off(&Vector::y(), &[wall, rim]), None);
     }
 }
