@@ -1256,17 +1256,24 @@ impl Interpreter<'_> {
         // where the contact it slides on reaches an edge, i.e. when a singular contact appears:
         // a quasi-static arm's pressing force need not drop when the support passes
         // continuously onto the next face.
-        let mut slide_start = (motion.press.is_some()
+        let slides = motion.press.is_some()
             && (matches!(motion.linear, Some(Linear::Velocity { .. }))
-                || matches!(motion.angular, Some(Angular::Velocity { .. }))))
-        .then(|| singular_pairs(&self.detect_at(&start.pose)));
+                || matches!(motion.angular, Some(Angular::Velocity { .. })));
         // A free turn (a `make_contact_rot`) also ends where it makes the target's contacts:
         // through the compliant wrist a face turned flat onto a wall raises the force only
         // slowly, and turning on would tip the part off the face it was to lay down.
-        let mut turn_start = (motion.press.is_none()
+        let turns = motion.press.is_none()
             && motion.linear.is_none()
-            && matches!(motion.angular, Some(Angular::Velocity { .. })))
-        .then(|| contact_pairs(&self.detect_at(&start.pose)));
+            && matches!(motion.angular, Some(Angular::Velocity { .. }));
+        let watch: Option<fn(&contact::ContactSet) -> Vec<ContactPair>> = if slides {
+            Some(singular_pairs)
+        } else if turns {
+            Some(contact_pairs)
+        } else {
+            None
+        };
+        // The watched pairs so far: a new one ends the motion if the target is reached there.
+        let mut watched = watch.map(|pairs| pairs(&self.detect_at(&start.pose)));
         let mut previous = start.pose;
         let mut distance = 0.0;
         let mut angle = 0.0;
@@ -1300,9 +1307,8 @@ impl Interpreter<'_> {
             previous = measurement.pose;
             // One detection per period at most: for the slide's watch, or to count the contacts
             // when the arm does not report them.
-            let detected =
-                (slide_start.is_some() || turn_start.is_some() || measurement.contacts.is_none())
-                    .then(|| self.detect_at(&measurement.pose));
+            let detected = (watched.is_some() || measurement.contacts.is_none())
+                .then(|| self.detect_at(&measurement.pose));
             let contacts = measurement
                 .contacts
                 .or_else(|| detected.as_ref().map(|set| set.contacts.len()))
@@ -1333,22 +1339,13 @@ impl Interpreter<'_> {
             if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
                 return Ok(None);
             }
-            if let (Some(before), Some(detected)) = (&mut slide_start, &detected) {
-                let now = singular_pairs(detected);
+            if let (Some(before), Some(pairs), Some(detected)) = (&mut watched, watch, &detected) {
+                let now = pairs(detected);
                 if now.iter().any(|pair| !before.contains(pair)) {
                     if self.reached_target(&measurement.pose)? {
                         return Ok(None);
                     }
-                    // Another singular contact on the way (a corner passing an edge): go on.
-                    before.extend(now);
-                }
-            }
-            if let (Some(before), Some(detected)) = (&mut turn_start, &detected) {
-                let now = contact_pairs(detected);
-                if now.iter().any(|pair| !before.contains(pair)) {
-                    if self.reached_target(&measurement.pose)? {
-                        return Ok(None);
-                    }
+                    // Another new contact on the way (a corner passing an edge): go on.
                     before.extend(now);
                 }
             }
@@ -1381,9 +1378,10 @@ struct Plan {
 }
 
 /// The singular contacts of a contact set, by feature pair.
-fn singular_pairs(
-    set: &contact::ContactSet,
-) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+/// A contact's feature pair, which names it across poses.
+type ContactPair = (contact::ContactKind, contact::Feature, contact::Feature);
+
+fn singular_pairs(set: &contact::ContactSet) -> Vec<ContactPair> {
     set.contacts
         .iter()
         .filter(|c| c.group.is_some())
@@ -1392,9 +1390,7 @@ fn singular_pairs(
 }
 
 /// The feature pairs of every contact of `set`.
-fn contact_pairs(
-    set: &contact::ContactSet,
-) -> Vec<(contact::ContactKind, contact::Feature, contact::Feature)> {
+fn contact_pairs(set: &contact::ContactSet) -> Vec<ContactPair> {
     set.contacts.iter().map(|c| c.pair()).collect()
 }
 
