@@ -135,8 +135,6 @@ pub fn box_corner() -> Synthetic {
 /// the rim lets go in the turn's first frames, and the demonstrated motion there is the lift.
 pub fn square_peg() -> Synthetic {
     const LIFT: f64 = 3.0;
-    // 5 mm of clearance per side: twice the contact tolerance, so that 1 mm of tracking noise
-    // does not bring the opposite wall within it.
     let half = 15.0;
     let depth = 30.0;
     let tilt = 30f64.to_radians();
@@ -164,7 +162,8 @@ pub fn square_peg() -> Synthetic {
         (leaning(tilt, half, 0.0), 10),
         // Dropped in, the trailing face sliding down the near rim, to the far wall.
         (leaning(tilt, lowest_x, lowest_z), 12),
-        // Lifted off the near rim, the far bottom edge sliding up the far wall.
+        // Lifted 3 mm, the far bottom edge sliding up the far wall (the rim 1.5 mm off, still
+        // within the contact tolerance: it lets go in the turn).
         (far_edge_at(tilt, -half, far_z + LIFT), 5),
     ];
     // Turned upright about the far bottom edge in a second.

@@ -34,9 +34,12 @@ use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
 use crate::contact::{self, ContactSettings};
 use crate::geom::{na, Polyhedron, Pose, Vector};
 
-/// mm: how far the active-set shortcut's twist may miss a row (clarabel's control accuracy is
-/// 1e-7).
-const TOLERANCE: f64 = 1e-9;
+/// mm: how far the active-set steps' twist may miss a row (clarabel's control accuracy is 1e-7).
+const ROW_SLACK: f64 = 1e-9;
+/// N: a multiplier this far below zero pulls, and its row is released.
+const MULTIPLIER_SLACK: f64 = 1e-9;
+/// Singular values below this are zero in the active rows' pseudo-inverse.
+const SINGULAR_VALUE_CUTOFF: f64 = 1e-9;
 
 /// Rotations enter the QP as `L · ω` so that both blocks of the twist are in millimetres.
 const ROTATION_SCALE: f64 = 50.0;
@@ -233,8 +236,7 @@ impl SimArm {
 
     /// The linearised contact constraints at the object's pose.
     fn constraints(&mut self) {
-        let mut rows = std::mem::take(&mut self.rows);
-        rows.clear();
+        self.rows.clear();
         let set = contact::detect(&self.held, &self.environment, &self.object, &self.detection);
         let origin = self.object.translation.vector;
         let row = |c: &contact::Contact| {
@@ -247,7 +249,7 @@ impl SimArm {
         };
         let free = self.free_twist();
         let predicted = |r: &Row| r.gap + dot6(&r.a, &free);
-        rows.extend(set.regular().map(row));
+        self.rows.extend(set.regular().map(row));
         for g in 0..set.groups.len() {
             // A singular contact is a disjunction: it holds when any alternative does, so the
             // one that would separate most is the binding one.
@@ -255,9 +257,8 @@ impl SimArm {
                 .alternatives(g)
                 .map(row)
                 .max_by(|a, b| predicted(a).total_cmp(&predicted(b)));
-            rows.extend(best);
+            self.rows.extend(best);
         }
-        self.rows = rows;
     }
 
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
@@ -387,21 +388,25 @@ impl SimArm {
         const STEPS: usize = 4;
         let violated = |u: &[f64; 6]| {
             (0..self.rows.len())
-                .filter(|&i| self.rows[i].gap + dot6(&self.rows[i].a, u) < -epsilon - TOLERANCE)
+                .filter(|&i| {
+                    // A NaN (degenerate geometry) counts as violated: clarabel then reports it.
+                    let slack = self.rows[i].gap + dot6(&self.rows[i].a, u) + epsilon + ROW_SLACK;
+                    slack.is_nan() || slack < 0.0
+                })
                 .collect::<Vec<usize>>()
         };
         let mut active = violated(free);
         for _ in 0..STEPS {
-            // More binding rows than the twist has components: a part held on all sides in a
-            // fit. Where the fit has zero width, clarabel finds no interior point and reports
-            // it infeasible, so that the simulator gives its clearance; this method would find
-            // the zero-width twist exactly and wedge the part.
+            // More binding rows than the twist has components, as in a fit. Where a fit has
+            // zero width, clarabel finds no interior point and reports it infeasible, so that
+            // the simulator gives its clearance; these steps would find the zero-width twist
+            // exactly and wedge the part.
             if active.len() > 6 {
                 return None;
             }
             let (u, multipliers) = self.least_energy_on(&active, free, epsilon)?;
             let pulling: Vec<usize> = (0..active.len())
-                .filter(|&i| multipliers[i] < -TOLERANCE)
+                .filter(|&i| multipliers[i] < -MULTIPLIER_SLACK)
                 .collect();
             if !pulling.is_empty() {
                 // Release the row pulling hardest; the next step re-checks the rest.
@@ -413,11 +418,12 @@ impl SimArm {
             }
             let still_violated = violated(&u);
             if still_violated.is_empty() {
+                let finite = u.iter().all(|x| x.is_finite());
                 let within_bounds = !bounded
                     || u.iter()
                         .zip(free)
                         .all(|(x, f)| x.abs() <= f.abs() + STEP_MARGIN);
-                return within_bounds.then_some(u);
+                return (finite && within_bounds).then_some(u);
             }
             for i in still_violated {
                 if !active.contains(&i) {
@@ -448,7 +454,7 @@ impl SimArm {
             -rows[i].gap - epsilon - dot6(&rows[i].a, free)
         });
         let svd = b.try_svd(true, true, f64::EPSILON, 200)?;
-        let pseudo_inverse = svd.pseudo_inverse(TOLERANCE).ok()?;
+        let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
         let w = &pseudo_inverse * &r;
         let multipliers = (pseudo_inverse.transpose() * &w).as_slice().to_vec();
         let mut u = *free;
@@ -457,7 +463,7 @@ impl SimArm {
         }
         let consistent = rows
             .iter()
-            .all(|r| (r.gap + dot6(&r.a, &u) + epsilon).abs() <= TOLERANCE);
+            .all(|r| (r.gap + dot6(&r.a, &u) + epsilon).abs() <= ROW_SLACK);
         consistent.then_some((u, multipliers))
     }
 
@@ -550,7 +556,7 @@ mod tests {
     }
 
     /// The box resting tilted on the table, the hand displaced from it by `hand` (mm, rad).
-    fn tilted_box_pulled(tilt: [f64; 2], hand: [f64; 6]) -> SimArm {
+    fn tilted_box_with_hand_offset(tilt: [f64; 2], hand: [f64; 6]) -> SimArm {
         let mut arm = box_over_floor(0.0);
         let rotation = na::UnitQuaternion::from_scaled_axis(Vector::new(tilt[0], tilt[1], 0.0));
         arm.object = Pose::from_parts(na::Translation3::new(0.0, 0.0, 0.2), rotation);
@@ -564,7 +570,7 @@ mod tests {
 
     #[test]
     fn pressing_down_takes_the_active_set_shortcut_to_clarabels_optimum() {
-        let arm = tilted_box_pulled([0.0, 0.0], [0.5, -0.3, -2.0, 0.0, 0.0, 0.0]);
+        let arm = tilted_box_with_hand_offset([0.0, 0.0], [0.5, -0.3, -2.0, 0.0, 0.0, 0.0]);
         let free = arm.free_twist();
         let shortcut = arm.solve_active_set(&free, 0.0, true).expect("shortcut");
         let qp = arm
@@ -588,7 +594,7 @@ mod tests {
             bounded: bool,
         ) {
             let hand = [shift[0], shift[1], shift[2], turn[0], turn[1], turn[2]];
-            let arm = tilted_box_pulled(tilt, hand);
+            let arm = tilted_box_with_hand_offset(tilt, hand);
             let free = arm.free_twist();
             if let Some(shortcut) = arm.solve_active_set(&free, epsilon, bounded) {
                 let qp = arm.solve_qp(&free, epsilon, bounded).expect("solves");

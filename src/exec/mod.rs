@@ -18,7 +18,8 @@
 //! - A retried statement runs again from where recovery left the arm (a `move by` displaces by
 //!   its full displacement again).
 //! - A sliding motion (a velocity and a `press`) also ends where a new singular contact
-//!   appears and the statement's target state is reached; a turning press complies across the
+//!   appears and the statement's target state is reached, and a free turn (`make_contact_rot`)
+//!   where a new contact appears and the target is reached; a turning press complies across the
 //!   press; a precise motion first aligns the object with its start state's declared pose; a
 //!   part whose contacts all lie on the target's planes but lack one is seated by pressing
 //!   harder; the contact tolerance of execution is at most [`EXECUTION_TOLERANCE`]
@@ -1305,7 +1306,7 @@ impl Interpreter<'_> {
             distance += (measurement.pose.translation.vector - previous.translation.vector).norm();
             angle += (measurement.pose.rotation * previous.rotation.inverse()).angle();
             previous = measurement.pose;
-            // One detection per period at most: for the slide's watch, or to count the contacts
+            // One detection per period at most: for the contact watch (slides, free turns), or to count the contacts
             // when the arm does not report them.
             let detected = (watched.is_some() || measurement.contacts.is_none())
                 .then(|| self.detect_at(&measurement.pose));
@@ -1346,7 +1347,11 @@ impl Interpreter<'_> {
                         return Ok(None);
                     }
                     // Another new contact on the way (a corner passing an edge): go on.
-                    before.extend(now);
+                    for pair in now {
+                        if !before.contains(&pair) {
+                            before.push(pair);
+                        }
+                    }
                 }
             }
             let linear_done = plan
@@ -1377,10 +1382,10 @@ struct Plan {
     linear_dir: Vector,
 }
 
-/// The singular contacts of a contact set, by feature pair.
 /// A contact's feature pair, which names it across poses.
 type ContactPair = (contact::ContactKind, contact::Feature, contact::Feature);
 
+/// The singular contacts of a contact set, by feature pair.
 fn singular_pairs(set: &contact::ContactSet) -> Vec<ContactPair> {
     set.contacts
         .iter()

@@ -8,16 +8,20 @@
 //! contacts, traced back with the held body (`Δ = c − D⁻¹ c`), because that is the point whose
 //! motion makes or keeps the contact; and as the rotation vector `θ` of `D`.
 //! - direction: `Δ` projected onto the source's maintaining translations (null N), normalised;
+//!   for a `depart`, which leaves that space, `Δ` less its components into the source's contacts;
 //! - rotation axis: `θ` projected onto the source's maintaining rotation axes (the ω-block of
 //!   null A), normalised; its angle is the projection's length;
 //! - rotation centre: the screw axis of the source's maintaining twist that rotates about that
 //!   axis (the C-space rotation centre of the paper's §5.1.2), at the point nearest the source's
-//!   contact centroid.
+//!   contact centroid; for a turn on contacts (`make_contact_rot`, `slide_rot`) the axis is also
+//!   moved across by maintaining translations to pass nearest that centroid.
 //! - evidence (classify): `Δ` within the source's maintaining translations and beyond the
 //!   target's (the part the target newly restricts), against `θ` within the source's maintaining
 //!   axes and beyond the target's, times the rotation length.
 
 use serde::Serialize;
+
+use crate::check::contracts::DIRECTION_TOLERANCE;
 
 use crate::contact::ContactSet;
 use crate::dof::{motion_spaces, DofError, PointContact};
@@ -70,9 +74,9 @@ pub(crate) struct Measured {
     pub rotation_axis: Option<Vector>,
     pub rotation_angle: f64,
     pub rotation_centre: Option<Point>,
-    /// The same axis moved across by maintaining translations to pass nearest the contacts: the
-    /// centre of a turn on contacts (`make_contact_rot`, `slide_rot`), which the arm turns
-    /// about without compliance along those translations.
+    /// The same axis moved across by maintaining translations to pass nearest the contacts (it
+    /// turns the part the same way up to such a translation): the centre of a turn on contacts
+    /// (`make_contact_rot`, `slide_rot`), which the arm turns about a fixed centre.
     pub rotation_centre_at_contacts: Option<Point>,
     /// Newly restricted translation and rotation (rad, not yet scaled by the length).
     pub restricted_translation: f64,
@@ -107,8 +111,8 @@ fn orthonormal(vectors: impl Iterator<Item = Vector>) -> Vec<Vector> {
     basis
 }
 
-/// `v` less its components into the contacts of `normals` (alternating projections onto the
-/// half-spaces `v · n ≥ 0`), if what remains lifts one of them off.
+/// A direction within the half-spaces `v · n ≥ 0` of the contacts of `normals`, found from `v`
+/// by cyclic projection, if it lifts one of them off as `apo check`'s `detaching` requires.
 fn lifting_off(v: &Vector, normals: &[Vector]) -> Option<Vector> {
     let mut away = *v;
     for _ in 0..8 {
@@ -120,9 +124,13 @@ fn lifting_off(v: &Vector, normals: &[Vector]) -> Option<Vector> {
         }
     }
     let length = away.norm();
-    let lifts = normals.iter().any(|n| away.dot(n) > 1e-6 * length);
-    let pushes = normals.iter().any(|n| away.dot(n) < -1e-9 * length);
-    (length > 1e-9 * (1.0 + v.norm()) && lifts && !pushes).then(|| away / length)
+    if length.is_nan() || length <= 1e-9 * (1.0 + v.norm()) {
+        return None;
+    }
+    let unit = away / length;
+    let lifts = normals.iter().any(|n| unit.dot(n) > DIRECTION_TOLERANCE);
+    let pushes = normals.iter().any(|n| unit.dot(n) < -1e-9);
+    (lifts && !pushes).then_some(unit)
 }
 
 fn project(v: &Vector, basis: &[Vector]) -> Vector {
@@ -180,11 +188,14 @@ pub(crate) fn measure(
             let unit = omega.normalize();
             let reference = centroid(source.contacts).unwrap_or(point);
             let along_axis = on_axis + unit * unit.dot(&(reference - on_axis));
-            // Across the axis by any maintaining translation t too (the axis through
+            // Across the axis by any maintaining translation t ⊥ ω̂ too (the axis through
             // c + ω̂ × t turns the same way up to t): the centre nearest the contacts.
-            let shifts = orthonormal(
-                std::iter::once(unit).chain(translations.iter().map(|t| unit.cross(t))),
-            );
+            let towards_axis = project(&unit, &translations);
+            let across = towards_axis.try_normalize(1e-9);
+            let shifts = orthonormal(std::iter::once(unit).chain(translations.iter().map(|t| {
+                let t = across.map_or(*t, |p| t - p * p.dot(t));
+                unit.cross(&t)
+            })));
             (
                 along_axis,
                 on_axis + project(&(reference - on_axis), &shifts),
