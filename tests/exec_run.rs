@@ -128,14 +128,17 @@ fn a_missing_contact_cannot_be_recovered_and_the_arm_stops() {
     );
 }
 
-#[test]
-fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
-    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/box-corner/scene.toml");
-    let mut demonstration = replay::Replay::load(&demo, None).expect("the demonstration loads");
+/// How many of the seeds' 2 mm / 2° start offsets the program and the open-loop replay of the
+/// demonstration each survive (same offsets for both).
+fn program_against_replay(
+    program: &Path,
+    demonstration: &mut replay::Replay,
+    seeds: impl Iterator<Item = u64>,
+) -> (usize, usize) {
     let (mut program_successes, mut replay_successes) = (0, 0);
-    for seed in 0..20 {
+    for seed in seeds {
         let offset = Perturbation::random(2.0, 2f64.to_radians(), seed);
-        let (report, _) = run(&program("box_corner.skill"), offset);
+        let (report, _) = run(program, offset);
         program_successes += usize::from(report.success);
         let options = replay::ReplayOptions {
             offset,
@@ -146,6 +149,15 @@ fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
             .expect("replays");
         replay_successes += usize::from(replayed.success);
     }
+    (program_successes, replay_successes)
+}
+
+#[test]
+fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/box-corner/scene.toml");
+    let mut demonstration = replay::Replay::load(&demo, None).expect("the demonstration loads");
+    let (program_successes, replay_successes) =
+        program_against_replay(&program("box_corner.skill"), &mut demonstration, 0..20);
     println!("box-corner, 20 seeds at 2mm,2deg: program {program_successes}/20, open-loop replay {replay_successes}/20");
     assert!(program_successes >= 19, "program {program_successes}/20");
 }
@@ -250,20 +262,8 @@ fn the_real_recordings_program_survives_perturbations_and_replay_is_reported() {
         "/../shared/data/apo-viewer/peg_in_hole.pose.list"
     ));
     let mut demonstration = replay::Replay::load(demo, Some(3.0)).expect("the demonstration loads");
-    let (mut program_successes, mut replay_successes) = (0, 0);
-    for seed in 1..=20 {
-        let offset = Perturbation::random(2.0, 2f64.to_radians(), seed);
-        let (report, _) = run(&program, offset);
-        program_successes += usize::from(report.success);
-        let options = replay::ReplayOptions {
-            offset,
-            ..replay::ReplayOptions::default()
-        };
-        let replayed = demonstration
-            .run_sim(&options, SimSettings::default())
-            .expect("replays");
-        replay_successes += usize::from(replayed.success);
-    }
+    let (program_successes, replay_successes) =
+        program_against_replay(&program, &mut demonstration, 1..=20);
     println!("real recording, 20 seeds at 2mm,2deg: program {program_successes}/20, open-loop replay {replay_successes}/20");
     assert!(program_successes >= 19, "program {program_successes}/20");
 }

@@ -301,13 +301,7 @@ impl SimArm {
         epsilon: f64,
         bounded: bool,
     ) -> Result<Option<[f64; 6]>, ArmError> {
-        if self
-            .rows
-            .iter()
-            .all(|r| r.gap + dot6(&r.a, free) >= -epsilon)
-        {
-            return Ok(Some(*free));
-        }
+        // Where the free twist violates no row, the active-set steps' first answer is it.
         match self.solve_active_set(free, epsilon, bounded) {
             Some(u) => Ok(Some(u)),
             None => self.solve_qp(free, epsilon, bounded),

@@ -1306,8 +1306,8 @@ impl Interpreter<'_> {
             distance += (measurement.pose.translation.vector - previous.translation.vector).norm();
             angle += (measurement.pose.rotation * previous.rotation.inverse()).angle();
             previous = measurement.pose;
-            // One detection per period at most: for the contact watch (slides, free turns), or to count the contacts
-            // when the arm does not report them.
+            // One detection per period at most: for the contact watch (slides, free turns), or
+            // to count the contacts when the arm does not report them.
             let detected = (watched.is_some() || measurement.contacts.is_none())
                 .then(|| self.detect_at(&measurement.pose));
             let contacts = measurement

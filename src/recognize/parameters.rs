@@ -22,7 +22,6 @@
 use serde::Serialize;
 
 use crate::check::contracts::DIRECTION_TOLERANCE;
-
 use crate::contact::ContactSet;
 use crate::dof::{motion_spaces, DofError, PointContact};
 use crate::geom::{Point, Pose, Vector};
