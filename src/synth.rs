@@ -290,6 +290,7 @@ impl Synthetic {
             source: format!("{}/scene.toml", self.name).into(),
             units: Units::Millimetres,
             tolerance: Some(self.tolerance),
+            friction: None,
             held: object(self.held_name, &self.held),
             environment: object(self.environment_name, &self.environment),
             frames,

@@ -300,3 +300,81 @@ fn a_run_reports_the_clearance_the_simulator_gave_a_zero_clearance_fit() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_world_of_a_program_is_written_as_convex_pieces() {
+    let dir = scratch("world");
+    let path = dir.join("world.json");
+    let out = apo(&[
+        "world",
+        "tests/exec_programs/t_slot.skill",
+        "-o",
+        path.to_str().unwrap(),
+        "--friction",
+        "0.3",
+        "--clearance",
+        "0.2",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let world: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).expect("written")).expect("JSON");
+    assert_eq!(world["format"], "apo-world");
+    assert_eq!(world["friction"], 0.3);
+    // The T-peg is two boxes, the U-block three; the stem is 35 mm less the clearance.
+    let held = world["held"]["pieces"].as_array().expect("pieces");
+    assert_eq!(held.len(), 2);
+    assert_eq!(world["environment"]["pieces"].as_array().unwrap().len(), 3);
+    let widths: Vec<f64> = held
+        .iter()
+        .map(|piece| {
+            let xs: Vec<f64> = piece["vertices"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v[0].as_f64().unwrap())
+                .collect();
+            xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min)
+        })
+        .collect();
+    assert!(widths.iter().any(|w| (w - 34.8).abs() < 1e-9), "{widths:?}");
+    assert_eq!(world["start"].as_array().map(Vec::len), Some(7));
+}
+
+#[test]
+fn bad_world_options_are_diagnosed_and_write_nothing() {
+    let dir = scratch("bad-world");
+    let path = dir.join("world.json");
+    let out = apo(&[
+        "world",
+        "tests/exec_programs/t_slot.skill",
+        "-o",
+        path.to_str().unwrap(),
+        "--friction",
+        "-1",
+    ]);
+    assert_diagnosed(&out, &["friction coefficient must be a non-negative number"]);
+    // More clearance than the 35 mm stem has: the part would vanish.
+    let out = apo(&[
+        "run",
+        "tests/exec_programs/t_slot.skill",
+        "--clearance",
+        "80",
+    ]);
+    assert_diagnosed(&out, &["cannot give", "changes the solid"]);
+    assert!(!path.exists());
+}
+
+#[test]
+fn a_run_with_friction_and_clearance_reports_its_statements() {
+    let out = apo(&[
+        "run",
+        "tests/exec_programs/box_corner.skill",
+        "--friction",
+        "0.3",
+        "--clearance",
+        "0.2",
+        "--json",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(report["statements"].as_array().map(Vec::len), Some(3), "{report}");
+}

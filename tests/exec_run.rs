@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use apo::arm::sim::{SimArm, SimSettings};
+use apo::arm::world::{World, WorldOptions};
 use apo::arm::Arm;
 use apo::exec::{self, replay, LoadedProgram, Outcome, Perturbation, RunOptions, RunReport};
 use apo::geom::Vector;
@@ -144,8 +145,10 @@ fn program_against_replay(
             offset,
             ..replay::ReplayOptions::default()
         };
+        let world = World::new(&demonstration.geometry.parts, &WorldOptions::default())
+            .expect("the demonstration's world");
         let replayed = demonstration
-            .run_sim(&options, SimSettings::default())
+            .run_sim(&options, &world, SimSettings::default())
             .expect("replays");
         replay_successes += usize::from(replayed.success);
     }

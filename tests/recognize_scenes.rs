@@ -40,6 +40,7 @@ fn scene(held: TriangleMesh, environment: TriangleMesh, poses: &[Pose]) -> Scene
             source: PathBuf::from("code-built"),
             units: Units::Millimetres,
             tolerance: Some(tolerance),
+            friction: None,
             held: object("box", held),
             environment: object("table", environment),
             frames,

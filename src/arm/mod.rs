@@ -12,6 +12,7 @@ pub mod protocol;
 pub mod remote;
 pub mod server;
 pub mod sim;
+pub mod world;
 
 use serde::{Deserialize, Serialize};
 

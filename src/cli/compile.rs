@@ -154,7 +154,7 @@ pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Resul
     ))
 }
 
-fn staging_path(output: &Path) -> PathBuf {
+pub(super) fn staging_path(output: &Path) -> PathBuf {
     let name = output
         .file_name()
         .map_or_else(|| "program".into(), |n| n.to_string_lossy().into_owned());

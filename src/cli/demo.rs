@@ -8,6 +8,7 @@ use miette::{IntoDiagnostic, WrapErr};
 
 use super::{compile, example, run as run_command, Output};
 use crate::arm::sim::{SimArm, SimSettings};
+use crate::arm::world::{World, WorldOptions};
 use crate::exec::{self, ExecError, LoadedProgram, RunOptions};
 use crate::lang::Report;
 use crate::plot::{self, StatementMark};
@@ -45,12 +46,8 @@ pub fn run(name: &str, out: &Path) -> miette::Result<Output> {
     ));
     let task = loaded.task(None)?.clone();
     let start = loaded.start_pose(&task)?;
-    let mut arm = SimArm::new(
-        loaded.geometry.held.clone(),
-        loaded.geometry.environment.clone(),
-        start,
-        SimSettings::default(),
-    );
+    let world = World::new(&loaded.geometry.parts, &WorldOptions::default())?;
+    let mut arm = SimArm::in_world(&world, start, SimSettings::default());
     let options = RunOptions {
         trace: true,
         ..RunOptions::default()

@@ -10,6 +10,8 @@ pub mod repl;
 mod run;
 mod serve_sim;
 mod skill;
+mod source;
+mod world;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -130,6 +132,8 @@ pub enum Command {
         /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
+        #[command(flatten)]
+        world: WorldArgs,
     },
     /// Step through a program's task on an arm, looking at contacts, DOFs and the wrench; typed
     /// statements are checked from the current state and run at once (docs/repl.md).
@@ -153,6 +157,24 @@ pub enum Command {
         #[arg(long, short, default_value = "apo-demo")]
         out: PathBuf,
     },
+    /// Write the parts a program runs on as convex pieces (JSON), for an external physics
+    /// engine's arm driver (docs/world.md).
+    World {
+        /// A program (`*.skill`: its scene, and its task's start state as the start pose) or a
+        /// demonstration (.toml or .list: its scene and first pose).
+        source: PathBuf,
+        /// The JSON file to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// The task whose start state is the start pose (default: the first).
+        #[arg(long)]
+        task: Option<String>,
+        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+        #[command(flatten)]
+        world: WorldArgs,
+    },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
         /// The program file (`*.skill`).
@@ -162,6 +184,37 @@ pub enum Command {
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
+}
+
+/// How the simulated world differs from the program's scene (`run`, `replay`, `serve-sim`,
+/// `world`).
+#[derive(Debug, clap::Args)]
+pub struct WorldArgs {
+    /// Coulomb friction between the parts (default: the scene's `friction`, else 0).
+    #[arg(long, value_name = "MU", allow_hyphen_values = true)]
+    friction: Option<f64>,
+    /// Make the held part this many mm smaller across every pair of faces (half on each side),
+    /// so that the models' exact fits have this clearance.
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    clearance: f64,
+    /// Take the parts from this scene (or pose list) instead of the program's.
+    #[arg(long, value_name = "SCENE")]
+    parts: Option<PathBuf>,
+}
+
+impl WorldArgs {
+    fn options(&self) -> crate::arm::world::WorldOptions {
+        crate::arm::world::WorldOptions {
+            friction: self.friction,
+            clearance: self.clearance,
+            parts: self.parts.clone(),
+        }
+    }
 }
 
 /// Options shared by `run` and `replay`.
@@ -188,11 +241,14 @@ pub struct RunArgs {
     /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
     #[arg(long, allow_hyphen_values = true)]
     tolerance: Option<f64>,
+    #[command(flatten)]
+    world: WorldArgs,
 }
 
 impl RunArgs {
     fn common(&self) -> run::Common<'_> {
         run::Common {
+            world: self.world.options(),
             arm: &self.arm,
             trace: self.trace.as_deref(),
             perturb: self.perturb.as_deref(),
@@ -283,8 +339,29 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             host,
             port,
             tolerance,
-        } => serve_sim::serve(&source, task.as_deref(), &host, port, tolerance, live)?,
+            world,
+        } => serve_sim::serve(
+            &source,
+            task.as_deref(),
+            &serve_sim::Listen { host: &host, port },
+            tolerance,
+            &world.options(),
+            live,
+        )?,
         Command::Demo { example, out } => demo::run(&example, &out)?,
+        Command::World {
+            source,
+            output,
+            task,
+            tolerance,
+            world,
+        } => world::run(
+            &source,
+            &output,
+            task.as_deref(),
+            tolerance,
+            &world.options(),
+        )?,
         Command::Repl {
             program,
             arm,

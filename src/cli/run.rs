@@ -7,9 +7,10 @@ use std::time::Duration;
 use super::Output;
 use crate::arm::remote::{RemoteArm, RemoteSettings};
 use crate::arm::sim::{SimArm, SimSettings};
+use crate::arm::world::{Parts, World, WorldOptions};
 use crate::arm::{Arm, ArmError};
 use crate::exec::{self, replay, ExecError, LoadedProgram, Perturbation, RunOptions, RunReport};
-use crate::geom::{Polyhedron, Pose};
+use crate::geom::Pose;
 use crate::lang::Report;
 
 /// Which arm to run on.
@@ -71,8 +72,6 @@ fn stopping_on_error<T>(
     result
 }
 
-/// Runs `body` on the chosen arm, a simulator of `geometry` or the remote arm, holding the
-/// object at `start`.
 /// The clearance the simulator gave a zero-clearance fit, as a line for the output (empty when
 /// it needed none).
 pub(super) fn clearance_note(arm: &SimArm) -> String {
@@ -87,24 +86,21 @@ pub(super) fn clearance_note(arm: &SimArm) -> String {
     }
 }
 
-/// What comes back is `body`'s result and a note for the output: the clearance the simulator
-/// gave a zero-clearance fit, if it needed any.
+/// Runs `body` on the chosen arm — a simulator of the scene's `parts` as `common`'s world options
+/// change them, or the remote arm — holding the object at `start`. What comes back is `body`'s
+/// result and a note for the output: the clearance the simulator gave a zero-clearance fit, if
+/// it needed any.
 fn on_arm<T>(
     choice: &ArmChoice,
     common: &Common,
-    held: &Polyhedron,
-    environment: &Polyhedron,
+    parts: &Parts,
     start: &Pose,
     body: impl FnOnce(&mut dyn Arm) -> Result<T, ExecError>,
 ) -> miette::Result<(T, String)> {
     Ok(match choice {
         ArmChoice::Sim => {
-            let mut arm = SimArm::new(
-                held.clone(),
-                environment.clone(),
-                *start,
-                SimSettings::default(),
-            );
+            let world = World::new(parts, &common.world)?;
+            let mut arm = SimArm::in_world(&world, *start, SimSettings::default());
             let result = stopping_on_error(&mut arm, body)?;
             (result, clearance_note(&arm))
         }
@@ -191,6 +187,8 @@ pub(super) fn summary(report: &RunReport) -> String {
 
 /// Options shared by `run` and `replay`.
 pub struct Common<'a> {
+    /// How the simulated world differs from the scene.
+    pub world: WorldOptions,
     pub arm: &'a str,
     pub trace: Option<&'a Path>,
     pub perturb: Option<&'a str>,
@@ -247,11 +245,8 @@ pub fn run(program: &Path, task: Option<&str>, common: &Common) -> miette::Resul
         trace: common.trace.is_some(),
         ..RunOptions::default()
     };
-    let (held, environment) = (
-        loaded.geometry.held.clone(),
-        loaded.geometry.environment.clone(),
-    );
-    let (report, note) = on_arm(&choice, common, &held, &environment, &start, |arm| {
+    let parts = loaded.geometry.parts.clone();
+    let (report, note) = on_arm(&choice, common, &parts, &start, |arm| {
         exec::run(&mut loaded, arm, &options)
     })?;
     let mut stderr = note;
@@ -279,11 +274,8 @@ pub fn replay(demo: &Path, guard: f64, common: &Common) -> miette::Result<Output
         ..replay::ReplayOptions::default()
     };
     let start = demonstration.start(&offset);
-    let (held, environment) = (
-        demonstration.geometry.held.clone(),
-        demonstration.geometry.environment.clone(),
-    );
-    let (report, note) = on_arm(&choice, common, &held, &environment, &start, |arm| {
+    let parts = demonstration.geometry.parts.clone();
+    let (report, note) = on_arm(&choice, common, &parts, &start, |arm| {
         demonstration.run(arm, &options)
     })?;
     Ok(render_output(&report, common, note))

@@ -14,9 +14,9 @@ use std::path::Path;
 use super::Output;
 use crate::arm::server::{serve_session, Station};
 use crate::arm::sim::{SimArm, SimSettings};
+use crate::arm::world::{World, WorldOptions};
 use crate::arm::Arm;
-use crate::exec::{replay::Replay, LoadedProgram, Perturbation};
-use crate::geom::{Polyhedron, Pose};
+use crate::geom::Pose;
 
 /// Why the server could not start.
 #[derive(Debug, thiserror::Error, miette::Diagnostic)]
@@ -29,11 +29,17 @@ pub enum ServeError {
     Bind { address: String, reason: String },
 }
 
-/// The simulator of one scene.
+/// Where the server listens.
+pub struct Listen<'a> {
+    pub host: &'a str,
+    /// 0: any free port.
+    pub port: u16,
+}
+
+/// The simulator of one world.
 struct SimStation {
     name: String,
-    held: Polyhedron,
-    environment: Polyhedron,
+    world: World,
     default_start: Pose,
     settings: SimSettings,
 }
@@ -48,61 +54,34 @@ impl Station for SimStation {
     }
 
     fn start(&mut self, pose: Option<Pose>) -> Result<Box<dyn Arm>, String> {
-        Ok(Box::new(SimArm::new(
-            self.held.clone(),
-            self.environment.clone(),
+        Ok(Box::new(SimArm::in_world(
+            &self.world,
             pose.unwrap_or(self.default_start),
             self.settings,
         )))
     }
 }
 
-/// The simulator of `source`; `Err` is a program that fails `apo check` (its rendered report).
-fn station(
-    source: &Path,
-    task: Option<&str>,
-    tolerance: Option<f64>,
-) -> miette::Result<Result<SimStation, Output>> {
-    let name = format!("apo serve-sim {}", source.display());
-    let is_program = source.extension().is_some_and(|e| e == "skill");
-    let (held, environment, default_start) = if is_program {
-        let loaded = match LoadedProgram::load(source, tolerance) {
-            Ok(loaded) => loaded,
-            Err(crate::exec::ExecError::Check { report, .. }) => {
-                return Ok(Err(Output::failure(report.render())))
-            }
-            Err(error) => return Err(error.into()),
-        };
-        let start = loaded.start_pose(loaded.task(task)?)?;
-        (loaded.geometry.held, loaded.geometry.environment, start)
-    } else {
-        let demonstration = Replay::load(source, tolerance)?;
-        let start = demonstration.start(&Perturbation::NONE);
-        let geometry = demonstration.geometry;
-        (geometry.held, geometry.environment, start)
-    };
-    Ok(Ok(SimStation {
-        name,
-        held,
-        environment,
-        default_start,
-        settings: SimSettings::default(),
-    }))
-}
-
 /// Serves until killed; returns only when it cannot listen.
 pub fn serve(
     source: &Path,
     task: Option<&str>,
-    host: &str,
-    port: u16,
+    listen: &Listen,
     tolerance: Option<f64>,
+    world: &WorldOptions,
     live: &mut dyn Write,
 ) -> miette::Result<Output> {
-    let mut station = match station(source, task, tolerance)? {
-        Ok(station) => station,
+    let (parts, default_start) = match super::source::parts_and_start(source, task, tolerance)? {
+        Ok(found) => found,
         Err(failed_check) => return Ok(failed_check),
     };
+    let mut station = SimStation {
+        name: format!("apo serve-sim {}", source.display()),
+        world: World::new(&parts, world)?,
+        default_start,
+        settings: SimSettings::default(),
+    };
+    let (host, port) = (listen.host, listen.port);
     let address = format!("{host}:{port}");
     let bind_error = |reason: String| ServeError::Bind {
         address: address.clone(),

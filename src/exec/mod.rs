@@ -41,6 +41,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::analysis::{Analyzer, Scene};
+use crate::arm::world::Parts;
 use crate::arm::{Arm, ArmError, HybridCommand, Measurement, Setpoint};
 use crate::check::{check_program, state_pose, AnalysisGeometry, SkillInfo};
 use crate::contact::{self, ContactSettings};
@@ -111,6 +112,9 @@ pub enum ExecError {
     Arm(#[from] ArmError),
     #[error(transparent)]
     #[diagnostic(transparent)]
+    World(Box<crate::arm::world::WorldError>),
+    #[error(transparent)]
+    #[diagnostic(transparent)]
     Dof(#[from] DofError),
     #[error("the geometry cannot be converted to millimetres: {reason}")]
     #[diagnostic(
@@ -158,6 +162,8 @@ pub struct Geometry {
     /// The contact tolerance of execution (mm): the scene's, at most [`EXECUTION_TOLERANCE`].
     pub tolerance: f64,
     pub analyzer: Analyzer,
+    /// The scene's parts as modelled (what a simulated world is built from).
+    pub parts: Parts,
 }
 
 impl Geometry {
@@ -165,25 +171,19 @@ impl Geometry {
     pub fn of_scene(scene: &Scene) -> Result<Geometry, ExecError> {
         let scale = scene.demonstration.units.in_metres() * 1e3;
         let tolerance = (scene.analyzer.settings().tolerance * scale).min(EXECUTION_TOLERANCE);
+        let parts = Parts::of_demonstration(&scene.demonstration);
         let (held, environment) = if scale == 1.0 {
             (
                 scene.analyzer.held().clone(),
                 scene.analyzer.environment().clone(),
             )
         } else {
-            let rescale = |mesh: &crate::geom::TriangleMesh| {
-                let mut mesh = mesh.clone();
-                for v in &mut mesh.vertices {
-                    v.coords *= scale;
-                }
-                Polyhedron::from_mesh(&mesh).map_err(|e| ExecError::Geometry {
+            let solid = |part: &crate::arm::world::Part| {
+                Polyhedron::from_mesh(&part.mesh).map_err(|e| ExecError::Geometry {
                     reason: e.to_string(),
                 })
             };
-            (
-                rescale(&scene.demonstration.held.mesh)?,
-                rescale(&scene.demonstration.environment.mesh)?,
-            )
+            (solid(&parts.held)?, solid(&parts.environment)?)
         };
         let analyzer = Analyzer::new(
             held.clone(),
@@ -195,6 +195,7 @@ impl Geometry {
             environment,
             tolerance,
             analyzer,
+            parts,
         })
     }
 

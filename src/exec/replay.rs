@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use super::{ExecError, Geometry, Outcome, Perturbation, RunReport, StatementReport, TraceRow};
 use crate::analysis::Scene;
 use crate::arm::sim::{SimArm, SimSettings};
+use crate::arm::world::World;
 use crate::arm::{Arm, HybridCommand, Setpoint};
 use crate::geom::{na, Point, Pose};
 use crate::lang::Problem;
@@ -82,18 +83,14 @@ impl Replay {
         offset.apply(&self.poses[0])
     }
 
-    /// Replays on a simulator placed at the perturbed start.
+    /// Replays on a simulator of `world` placed at the perturbed start.
     pub fn run_sim(
         &mut self,
         options: &ReplayOptions,
+        world: &World,
         settings: SimSettings,
     ) -> Result<RunReport, ExecError> {
-        let mut arm = SimArm::new(
-            self.geometry.held.clone(),
-            self.geometry.environment.clone(),
-            self.start(&options.offset),
-            settings,
-        );
+        let mut arm = SimArm::in_world(world, self.start(&options.offset), settings);
         self.run(&mut arm, options)
     }
 

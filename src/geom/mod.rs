@@ -1,10 +1,13 @@
 //! Geometry: rigid poses, triangle meshes as imported, and the polyhedra the contact analysis
 //! works on (polygon faces with holes, edges with their two faces and convexity).
 
+pub mod convex;
 pub mod import;
+pub mod offset;
 mod polyhedron;
 pub mod shapes;
 
+pub(crate) use polyhedron::any_perpendicular;
 pub use polyhedron::{Edge, Face, GeometryError, Polyhedron};
 
 /// The project's one math type family (parry's re-export, so that types match parry's).

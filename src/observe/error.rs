@@ -70,6 +70,20 @@ pub enum ObserveError {
         span: SourceSpan,
     },
 
+    #[error("{}: the friction coefficient must be a non-negative number, not {value}", path.display())]
+    #[diagnostic(
+        code(apo::observe::friction),
+        help("`friction` is the Coulomb coefficient between the held part and the environment, e.g. 0.3 (0 for none)")
+    )]
+    BadFriction {
+        path: PathBuf,
+        value: f64,
+        #[source_code]
+        source_code: NamedSource<String>,
+        #[label("not a non-negative, finite number")]
+        span: SourceSpan,
+    },
+
     #[error("{}: the {role} object {name:?} is not defined", path.display())]
     #[diagnostic(
         code(apo::observe::unknown_object),

@@ -103,6 +103,8 @@ pub struct Demonstration {
     pub units: Units,
     /// Contact distance tolerance in scene units, where the scene sets one.
     pub tolerance: Option<f64>,
+    /// The Coulomb friction coefficient between the two objects, where the scene sets one.
+    pub friction: Option<f64>,
     pub held: SceneObject,
     pub environment: SceneObject,
     pub frames: Vec<Frame>,

@@ -210,6 +210,7 @@ pub(super) fn load(path: &Path) -> Result<Demonstration, ObserveError> {
         source: path.to_path_buf(),
         units: Units::Millimetres,
         tolerance: None,
+        friction: None,
         held,
         environment,
         frames,

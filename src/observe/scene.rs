@@ -21,6 +21,7 @@ use crate::geom::Pose;
 struct SceneFile {
     units: Spanned<String>,
     tolerance: Option<Spanned<f64>>,
+    friction: Option<Spanned<f64>>,
     held: Spanned<String>,
     environment: Spanned<String>,
     objects: BTreeMap<String, Spanned<ObjectEntry>>,
@@ -98,6 +99,17 @@ pub(super) fn load(path: &Path) -> Result<Demonstration, ObserveError> {
         }
         tolerance => tolerance.as_ref().map(|tolerance| *tolerance.get_ref()),
     };
+    let friction = match &scene.friction {
+        Some(friction) if !(friction.get_ref().is_finite() && *friction.get_ref() >= 0.0) => {
+            return Err(ObserveError::BadFriction {
+                path: path.to_path_buf(),
+                value: *friction.get_ref(),
+                source_code: source(),
+                span: span(friction),
+            })
+        }
+        friction => friction.as_ref().map(|friction| *friction.get_ref()),
+    };
 
     let defined = || {
         scene
@@ -162,6 +174,7 @@ pub(super) fn load(path: &Path) -> Result<Demonstration, ObserveError> {
         source: path.to_path_buf(),
         units,
         tolerance,
+        friction,
         held: held_object,
         environment: environment_object,
         frames,
@@ -172,11 +185,11 @@ pub(super) fn load(path: &Path) -> Result<Demonstration, ObserveError> {
 /// A help line for a TOML or schema error, from the message serde and toml produce.
 fn help_for(message: &str) -> String {
     if message.contains("unknown field") {
-        "check the spelling: a scene has `units`, `tolerance`, `held`, `environment`, `[objects.NAME]` tables with `model`, `trajectory` or `pose`, and `body`, and an optional `[compile]` table".to_string()
+        "check the spelling: a scene has `units`, `tolerance`, `friction`, `held`, `environment`, `[objects.NAME]` tables with `model`, `trajectory` or `pose`, and `body`, and an optional `[compile]` table".to_string()
     } else if message.contains("missing field") {
         "a scene needs `units`, `held`, `environment` and an `[objects.NAME]` table with a `model` for each of the two objects".to_string()
     } else if message.contains("invalid type") {
-        "`units`, `held`, `environment`, `model`, `trajectory` and `body` are strings, `tolerance` a number and `pose` an array of seven numbers".to_string()
+        "`units`, `held`, `environment`, `model`, `trajectory` and `body` are strings, `tolerance` and `friction` numbers and `pose` an array of seven numbers".to_string()
     } else {
         "a scene file is TOML: `key = value` lines, strings in double quotes, one `[objects.NAME]` table per object".to_string()
     }

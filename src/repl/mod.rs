@@ -15,6 +15,7 @@ pub mod show;
 use std::path::Path;
 
 use crate::arm::sim::{SimArm, SimSettings};
+use crate::arm::world::{World, WorldOptions};
 use crate::arm::Arm;
 use crate::check::{read_scene_info, AnalysisGeometry, GeometrySource, StateGeometry};
 use crate::exec::{ExecError, Execution, LoadedProgram, RunOptions};
@@ -75,12 +76,10 @@ pub struct Session {
 fn start(program: LoadedProgram) -> Result<Execution<LoadedProgram, SimArm>, ExecError> {
     let task = program.task(None)?.clone();
     let pose = program.start_pose(&task)?;
-    let arm = SimArm::new(
-        program.geometry.held.clone(),
-        program.geometry.environment.clone(),
-        pose,
-        SimSettings::default(),
-    );
+    // The program's own parts, with the scene's friction.
+    let world = World::new(&program.geometry.parts, &WorldOptions::default())
+        .map_err(|e| ExecError::World(Box::new(e)))?;
+    let arm = SimArm::in_world(&world, pose, SimSettings::default());
     Execution::new(program, arm, &RunOptions::default())
 }
 

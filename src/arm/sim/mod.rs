@@ -1,4 +1,4 @@
-//! The simulated arm (DESIGN §7): quasi-static and deterministic.
+//! The simulated arm: quasi-static and deterministic.
 //!
 //! The hand holds the object through a 6-D spring (a compliant wrist) of stiffness
 //! `K = diag(k_t, k_t, k_t, k_r, k_r, k_r)`, by default `k_t` = 2 N/mm and `k_r` = 2 N·m/rad,
@@ -7,47 +7,31 @@
 //! 1. the hand moves by the commanded twist: velocity axes integrate their set-point, force axes
 //!    follow an admittance law `v = gain · (F − push)` (capped at `max_force_speed`), where
 //!    `push` is the spring force along the axis, so that the spring force tracks the set-point;
-//! 2. the object takes the twist `u` (of its origin) minimising the spring energy
-//!    `½ (u − Δ)ᵀ K (u − Δ)` (`Δ` the hand's offset from the object) subject to linearised
-//!    non-penetration `gap_i + a_i · u ≥ −ε` of every contact candidate within `contact_range`
-//!    (rows `a = (n, (p − o) × n)`; for a singular group the alternative that would separate
-//!    most); when the unconstrained `u = Δ` satisfies them the QP is skipped, otherwise a few
-//!    active-set steps try the rows `u = Δ` violates, and clarabel solves the QP whenever those
-//!    steps do not end at a twist that passes the optimality conditions;
+//! 2. the object takes the twist of least spring energy that its contacts allow ([`step`]):
+//!    non-penetration of every contact candidate within `contact_range` (for a singular group
+//!    the alternative that would separate most), and with a Coulomb coefficient its friction
+//!    cones, so that contacts stick or slip as Coulomb's law has them;
 //! 3. the measured wrench is the contact wrench on the object, `−K (hand − object)`: in
-//!    quasi-static equilibrium the sum of the contact forces, minus the spring force.
+//!    quasi-static equilibrium the sum of the contact forces, friction included.
 //!
-//! The QP is first solved with `ε = 0`; only when that is infeasible is it solved again with
+//! The step is first solved with `ε = 0`; only when that is infeasible is it solved again with
 //! `ε` = `penetration_allowance` (0.05 mm by default), the simulator's clearance: the slots of
 //! the real recording and of the t-slot example have zero clearance, where exact linearised
 //! contacts on both walls become infeasible at the first rounding error. (Letting every contact
 //! rest ε deep instead makes a sliding corner catch on the edge of a face at the same height.)
 //! Approach speeds are at most tens of mm/s, i.e. hundredths of a millimetre per tick against a
 //! candidate range of millimetres, so a contact cannot be tunnelled through.
+//!
+//! The simulator's world (which parts, how far they are off their models, the friction) is
+//! [`super::world::World`].
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::SupportedConeT::NonnegativeConeT;
+mod step;
 
-use crate::solver::Solution;
-
+use super::world::World;
 use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
 use crate::contact::{self, ContactSettings};
 use crate::geom::{na, Polyhedron, Pose, Vector};
-
-/// mm: how far the active-set steps' twist may miss a row (clarabel's control accuracy is 1e-7).
-const ROW_SLACK: f64 = 1e-9;
-/// N: a multiplier this far below zero pulls, and its row is released.
-const MULTIPLIER_SLACK: f64 = 1e-9;
-/// Singular values below this are zero in the active rows' pseudo-inverse.
-const SINGULAR_VALUE_CUTOFF: f64 = 1e-9;
-
-/// Rotations enter the QP as `L · ω` so that both blocks of the twist are in millimetres.
-const ROTATION_SCALE: f64 = 50.0;
-
-/// mm: a tick moves the object at most this much further, per twist component, than the hand
-/// pulls it. The contacts are linearised, so a large step the constraints alone would allow (a
-/// peg squeezed out sideways between alternatives of singular contacts) is not physical.
-const STEP_MARGIN: f64 = 0.2;
+use step::{dot6, Row, Step, ROTATION_SCALE};
 
 /// The simulator's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +52,8 @@ pub struct SimSettings {
     pub max_force_speed: f64,
     /// rad/s: the fastest a torque-controlled axis turns the hand.
     pub max_torque_speed: f64,
+    /// The Coulomb coefficient between the held object and the environment.
+    pub friction: f64,
 }
 
 impl Default for SimSettings {
@@ -81,15 +67,9 @@ impl Default for SimSettings {
             force_gain: 50.0,
             max_force_speed: 20.0,
             max_torque_speed: 0.5,
+            friction: 0.0,
         }
     }
-}
-
-/// One linearised non-penetration constraint `gap + a · u ≥ −ε` (u with rotation scaled).
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    a: [f64; 6],
-    gap: f64,
 }
 
 /// The simulated arm holding the object against a fixed environment.
@@ -107,6 +87,8 @@ pub struct SimArm {
     rows: Vec<Row>,
     /// Ticks whose contacts needed the penetration allowance (a zero-clearance fit).
     allowance_ticks: usize,
+    /// Ticks whose step clarabel solved (the shortcut did not answer).
+    clarabel_ticks: usize,
 }
 
 impl SimArm {
@@ -134,7 +116,22 @@ impl SimArm {
             stopped: false,
             rows: Vec::new(),
             allowance_ticks: 0,
+            clarabel_ticks: 0,
         }
+    }
+
+    /// An arm in `world` (its parts and friction, which override `settings.friction`) holding
+    /// the held part at `start`, spring at rest.
+    pub fn in_world(world: &World, start: Pose, settings: SimSettings) -> SimArm {
+        SimArm::new(
+            world.held.clone(),
+            world.environment.clone(),
+            start,
+            SimSettings {
+                friction: world.friction,
+                ..settings
+            },
+        )
     }
 
     pub fn settings(&self) -> &SimSettings {
@@ -145,6 +142,11 @@ impl SimArm {
     /// gave a zero-clearance fit (reported with a run's results).
     pub fn allowance_ticks(&self) -> usize {
         self.allowance_ticks
+    }
+
+    /// How many ticks so far clarabel solved (the rest took the step's shortcut).
+    pub fn clarabel_ticks(&self) -> usize {
+        self.clarabel_ticks
     }
 
     /// Seconds simulated so far.
@@ -239,11 +241,18 @@ impl SimArm {
         self.rows.clear();
         let set = contact::detect(&self.held, &self.environment, &self.object, &self.detection);
         let origin = self.object.translation.vector;
+        // The rate at which the contact point moves along `d` per unit twist (rotation scaled).
+        let along = |point: &crate::geom::Point, d: &Vector| {
+            let moment = (point.coords - origin).cross(d) / ROTATION_SCALE;
+            [d.x, d.y, d.z, moment.x, moment.y, moment.z]
+        };
         let row = |c: &contact::Contact| {
             let n = c.normal.into_inner();
-            let moment = (c.point.coords - origin).cross(&n) / ROTATION_SCALE;
+            let t1 = crate::geom::any_perpendicular(&n);
+            let t2 = n.cross(&t1);
             Row {
-                a: [n.x, n.y, n.z, moment.x, moment.y, moment.z],
+                a: along(&c.point, &n),
+                tangents: [along(&c.point, &t1), along(&c.point, &t2)],
                 gap: c.gap,
             }
         };
@@ -261,20 +270,30 @@ impl SimArm {
         }
     }
 
+    /// This tick's contact step.
+    fn step(&self) -> Step<'_> {
+        Step {
+            rows: &self.rows,
+            stiffness: self.stiffness(),
+            free: self.free_twist(),
+            friction: self.settings.friction,
+        }
+    }
+
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
     /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
     fn solve(&mut self) -> Result<[f64; 6], ArmError> {
         let allowance = self.settings.penetration_allowance;
-        let free = self.free_twist();
         // Bounded steps first; a contact that needs a larger push to resolve gets it unbounded.
         for (epsilon, bounded) in [(0.0, true), (allowance, true), (allowance, false)] {
-            match self.solve_with(&free, epsilon, bounded) {
-                Ok(Some(u)) => {
+            match self.step().solve(epsilon, bounded) {
+                Ok(Some((u, by_clarabel))) => {
                     self.allowance_ticks += usize::from(epsilon > 0.0);
+                    self.clarabel_ticks += usize::from(by_clarabel);
                     return Ok(u);
                 }
                 Ok(None) => {}
-                // A bounded attempt that does not converge falls back to the unbounded QP.
+                // A bounded attempt that does not converge falls back to the unbounded one.
                 Err(_) if bounded => {}
                 Err(error) => return Err(error),
             }
@@ -287,178 +306,12 @@ impl SimArm {
         })
     }
 
-    /// The QP's diagonal: the spring's stiffness per twist component (rotation scaled).
+    /// The step's diagonal: the spring's stiffness per twist component (rotation scaled).
     fn stiffness(&self) -> [f64; 6] {
         let kt = self.settings.translational_stiffness;
         // N·m/rad → N·mm per (scaled) mm.
         let kr = self.settings.rotational_stiffness * 1e3 / (ROTATION_SCALE * ROTATION_SCALE);
         [kt, kt, kt, kr, kr, kr]
-    }
-
-    fn solve_with(
-        &self,
-        free: &[f64; 6],
-        epsilon: f64,
-        bounded: bool,
-    ) -> Result<Option<[f64; 6]>, ArmError> {
-        // Where the free twist violates no row, the active-set steps' first answer is it.
-        match self.solve_active_set(free, epsilon, bounded) {
-            Some(u) => Ok(Some(u)),
-            None => self.solve_qp(free, epsilon, bounded),
-        }
-    }
-
-    /// The tick's QP through clarabel.
-    fn solve_qp(
-        &self,
-        free: &[f64; 6],
-        epsilon: f64,
-        bounded: bool,
-    ) -> Result<Option<[f64; 6]>, ArmError> {
-        let stiffness = self.stiffness();
-        let p = CscMatrix::new(
-            6,
-            6,
-            (0..=6).collect(),
-            (0..6).collect(),
-            stiffness.to_vec(),
-        );
-        let q: Vec<f64> = (0..6).map(|i| -stiffness[i] * free[i]).collect();
-        // Within the step bounds a row far enough away cannot bind: leave it out.
-        let reach = |r: &Row| -> f64 {
-            (0..6)
-                .map(|j| r.a[j].abs() * (free[j].abs() + STEP_MARGIN))
-                .sum()
-        };
-        let contact_rows: Vec<&Row> = self
-            .rows
-            .iter()
-            .filter(|r| !bounded || r.gap + epsilon < reach(r))
-            .collect();
-        let m = contact_rows.len();
-        let mut colptr = Vec::with_capacity(7);
-        let mut rowval = Vec::with_capacity(6 * m + 12);
-        let mut nzval = Vec::with_capacity(6 * m + 12);
-        colptr.push(0);
-        for j in 0..6 {
-            for (i, r) in contact_rows.iter().enumerate() {
-                if r.a[j] != 0.0 {
-                    rowval.push(i);
-                    nzval.push(-r.a[j]);
-                }
-            }
-            if bounded {
-                // The step bounds ±u_j ≤ |free_j| + STEP_MARGIN.
-                rowval.extend([m + 2 * j, m + 2 * j + 1]);
-                nzval.extend([1.0, -1.0]);
-            }
-            colptr.push(rowval.len());
-        }
-        let rows = if bounded { m + 12 } else { m };
-        let a = CscMatrix::new(rows, 6, colptr, rowval, nzval);
-        let mut b: Vec<f64> = contact_rows.iter().map(|r| r.gap + epsilon).collect();
-        if bounded {
-            for x in free {
-                let bound = x.abs() + STEP_MARGIN;
-                b.extend([bound, bound]);
-            }
-        }
-        let cones = [NonnegativeConeT(rows)];
-        match crate::solver::solve_with(&p, &q, &a, &b, &cones, crate::solver::Accuracy::Control) {
-            Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
-            Ok(Solution::Infeasible) => Ok(None),
-            Err(status) => Err(ArmError::Solver { status }),
-        }
-    }
-
-    /// The QP's optimum by a few steps of an active-set method, starting from the rows the free
-    /// twist violates: those bind while the hand presses into or slides along the same contacts
-    /// (most ticks). Each step holds the active rows at `−ε` with least spring energy, then
-    /// drops rows that pull (negative multiplier) or adds rows still violated. A twist is
-    /// accepted only if it satisfies the optimality conditions (multipliers non-negative, every
-    /// row and step bound held): it is then the QP's unique minimum, found without setting up
-    /// an interior-point solve. Otherwise (`None`) clarabel solves the QP.
-    fn solve_active_set(&self, free: &[f64; 6], epsilon: f64, bounded: bool) -> Option<[f64; 6]> {
-        const STEPS: usize = 4;
-        let violated = |u: &[f64; 6]| {
-            (0..self.rows.len())
-                .filter(|&i| {
-                    // A NaN (degenerate geometry) counts as violated: clarabel then reports it.
-                    let slack = self.rows[i].gap + dot6(&self.rows[i].a, u) + epsilon + ROW_SLACK;
-                    slack.is_nan() || slack < 0.0
-                })
-                .collect::<Vec<usize>>()
-        };
-        let mut active = violated(free);
-        for _ in 0..STEPS {
-            // More binding rows than the twist has components, as in a fit. Where a fit has
-            // zero width, clarabel finds no interior point and reports it infeasible, so that
-            // the simulator gives its clearance; these steps would find the zero-width twist
-            // exactly and wedge the part.
-            if active.len() > 6 {
-                return None;
-            }
-            let (u, multipliers) = self.least_energy_on(&active, free, epsilon)?;
-            let pulling: Vec<usize> = (0..active.len())
-                .filter(|&i| multipliers[i] < -MULTIPLIER_SLACK)
-                .collect();
-            if !pulling.is_empty() {
-                // Release the row pulling hardest; the next step re-checks the rest.
-                let worst = pulling
-                    .into_iter()
-                    .min_by(|&i, &j| multipliers[i].total_cmp(&multipliers[j]))?;
-                active.remove(worst);
-                continue;
-            }
-            let still_violated = violated(&u);
-            if still_violated.is_empty() {
-                let finite = u.iter().all(|x| x.is_finite());
-                let within_bounds = !bounded
-                    || u.iter()
-                        .zip(free)
-                        .all(|(x, f)| x.abs() <= f.abs() + STEP_MARGIN);
-                return (finite && within_bounds).then_some(u);
-            }
-            for i in still_violated {
-                if !active.contains(&i) {
-                    active.push(i);
-                }
-            }
-        }
-        None
-    }
-
-    /// The least-energy twist holding rows `active` at `−ε`, and their multipliers; `None` if
-    /// the rows contradict each other. In the spring's metric (u = free + K^-½ w, B = A K^-½)
-    /// it is w = B⁺ r with r = −gap − ε − A free, and λ = (B⁺)ᵀ B⁺ r; a face on a face gives
-    /// dependent rows, hence the pseudo-inverse.
-    fn least_energy_on(
-        &self,
-        active: &[usize],
-        free: &[f64; 6],
-        epsilon: f64,
-    ) -> Option<([f64; 6], Vec<f64>)> {
-        if active.is_empty() {
-            return Some((*free, Vec::new()));
-        }
-        let rows: Vec<&Row> = active.iter().map(|&i| &self.rows[i]).collect();
-        let scale = self.stiffness().map(|k| k.sqrt().recip());
-        let b = na::DMatrix::from_fn(rows.len(), 6, |i, k| rows[i].a[k] * scale[k]);
-        let r = na::DVector::from_fn(rows.len(), |i, _| {
-            -rows[i].gap - epsilon - dot6(&rows[i].a, free)
-        });
-        let svd = b.try_svd(true, true, f64::EPSILON, 200)?;
-        let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
-        let w = &pseudo_inverse * &r;
-        let multipliers = (pseudo_inverse.transpose() * &w).as_slice().to_vec();
-        let mut u = *free;
-        for k in 0..6 {
-            u[k] += scale[k] * w[k];
-        }
-        let consistent = rows
-            .iter()
-            .all(|r| (r.gap + dot6(&r.a, &u) + epsilon).abs() <= ROW_SLACK);
-        consistent.then_some((u, multipliers))
     }
 
     /// One tick: hand, then object, then the contact count.
@@ -481,10 +334,6 @@ impl SimArm {
         self.time += self.settings.period;
         Ok(())
     }
-}
-
-fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 impl Arm for SimArm {
@@ -565,12 +414,9 @@ mod tests {
     #[test]
     fn pressing_down_takes_the_active_set_shortcut_to_clarabels_optimum() {
         let arm = tilted_box_with_hand_offset([0.0, 0.0], [0.5, -0.3, -2.0, 0.0, 0.0, 0.0]);
-        let free = arm.free_twist();
-        let shortcut = arm.solve_active_set(&free, 0.0, true).expect("shortcut");
-        let qp = arm
-            .solve_qp(&free, 0.0, true)
-            .expect("solves")
-            .expect("feasible");
+        let step = arm.step();
+        let (shortcut, _) = step.active_set(0.0, true).expect("shortcut");
+        let qp = step.clarabel(0.0, true).expect("solves").expect("feasible");
         for k in 0..6 {
             assert!((shortcut[k] - qp[k]).abs() < 1e-5, "{shortcut:?} vs {qp:?}");
         }
@@ -580,19 +426,22 @@ mod tests {
 
     proptest::proptest! {
         #[test]
-        fn the_active_set_shortcut_answers_only_with_clarabels_optimum(
+        fn the_steps_shortcut_answers_only_with_clarabels_optimum(
             tilt in proptest::array::uniform2(-0.1f64..0.1),
             shift in proptest::array::uniform3(-3.0f64..3.0),
             turn in proptest::array::uniform3(-0.1f64..0.1),
             epsilon in proptest::sample::select(vec![0.0, 0.05]),
+            friction in proptest::sample::select(vec![0.0, 0.3, 0.6]),
             bounded: bool,
         ) {
             let hand = [shift[0], shift[1], shift[2], turn[0], turn[1], turn[2]];
-            let arm = tilted_box_with_hand_offset(tilt, hand);
+            let mut arm = tilted_box_with_hand_offset(tilt, hand);
+            arm.settings.friction = friction;
             let free = arm.free_twist();
-            if let Some(shortcut) = arm.solve_active_set(&free, epsilon, bounded) {
-                let qp = arm.solve_qp(&free, epsilon, bounded).expect("solves");
-                let qp = qp.expect("the shortcut's twist is feasible, so is the QP");
+            let step = arm.step();
+            if let Some(shortcut) = step.shortcut(epsilon, bounded) {
+                let qp = step.clarabel(epsilon, bounded).expect("solves");
+                let qp = qp.expect("the shortcut's twist is feasible, so is the problem");
                 // Feasible, and no more spring energy than clarabel's answer (which is exact
                 // to its control accuracy only): the minimum.
                 let stiffness = arm.stiffness();
@@ -600,7 +449,10 @@ mod tests {
                     (0..6).map(|k| 0.5 * stiffness[k] * (u[k] - free[k]).powi(2)).sum()
                 };
                 for r in &arm.rows {
-                    proptest::prop_assert!(r.gap + dot6(&r.a, &shortcut) >= -epsilon - 1e-9);
+                    let slip = dot6(&r.tangents[0], &shortcut).hypot(dot6(&r.tangents[1], &shortcut));
+                    proptest::prop_assert!(
+                        r.gap + dot6(&r.a, &shortcut) + epsilon >= friction * slip - 1e-9
+                    );
                 }
                 proptest::prop_assert!(
                     energy(&shortcut) <= energy(&qp) + 1e-6,
@@ -668,5 +520,144 @@ mod tests {
             last.wrench.force
         );
         assert!(last.pose.translation.z > -0.06);
+    }
+}
+
+#[cfg(test)]
+mod friction_tests {
+    use super::*;
+    use crate::geom::shapes;
+
+    /// A 20 mm box resting on a plane tilted by `incline` (rad, about y), pressed straight down
+    /// (as gravity would) with `force` N for `seconds`; returns how far it slid down the slope
+    /// (mm) and the measured wrench at the end.
+    fn block_on_incline(incline: f64, friction: f64, force: f64, seconds: f64) -> (f64, Wrench) {
+        let tilt = na::UnitQuaternion::from_scaled_axis(Vector::new(0.0, incline, 0.0));
+        let held = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 20.0]))
+            .expect("box");
+        let mut plane = shapes::cuboid([-200.0, -200.0, -20.0], [200.0, 200.0, 0.0]);
+        for v in &mut plane.vertices {
+            *v = tilt * *v;
+        }
+        let plane = Polyhedron::from_mesh(&plane).expect("plane");
+        let start = Pose::from_parts(na::Translation3::identity(), tilt);
+        let settings = SimSettings {
+            friction,
+            ..SimSettings::default()
+        };
+        let mut arm = SimArm::new(held, plane, start, settings);
+        let down = HybridCommand {
+            // Compliant across: like a weight, the push keeps its direction wherever the block goes.
+            linear: [
+                Setpoint::Force(0.0),
+                Setpoint::Force(0.0),
+                Setpoint::Force(force),
+            ],
+            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
+            ..HybridCommand::hold()
+        };
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..(seconds / settings.period) as usize {
+            last = arm.command(&down).expect("tick");
+        }
+        let downhill = tilt * Vector::x();
+        let slid = last.pose.translation.vector.dot(&downhill);
+        (slid, last.wrench)
+    }
+
+    #[test]
+    fn a_block_on_an_incline_sticks_below_the_friction_angle_and_slides_above() {
+        for friction in [0.3f64, 0.6] {
+            let angle = friction.atan();
+            // Pressed down by 5 N, at 0.8 and 1.2 times the friction angle. (The plane is tilted
+            // about y so that its downhill direction is +x turned by the incline.)
+            let (stuck, wrench) = block_on_incline(-0.8 * angle, friction, 5.0, 2.0);
+            assert!(
+                stuck.abs() < 1e-6,
+                "μ {friction}: slid {stuck} mm below the angle"
+            );
+            // The contact force balances the push: 5 N up, nothing more.
+            assert!((wrench.force.z - 5.0).abs() < 0.05, "{:?}", wrench.force);
+            let (slid, wrench) = block_on_incline(-1.2 * angle, friction, 5.0, 2.0);
+            assert!(
+                slid.abs() > 5.0,
+                "μ {friction}: slid only {slid} mm above the angle"
+            );
+            // Sliding, the tangential force is μ times the normal one.
+            let normal = na::UnitQuaternion::from_scaled_axis(Vector::new(0.0, -1.2 * angle, 0.0))
+                * Vector::z();
+            let f_n = wrench.force.dot(&normal);
+            let f_t = (wrench.force - normal * f_n).norm();
+            assert!(
+                (f_t / f_n - friction).abs() < 0.01 * friction,
+                "μ {friction}: tangential/normal = {}",
+                f_t / f_n
+            );
+        }
+    }
+
+    /// A 20 mm square peg tilted by `tilt` (rad) in a 20.2 mm slot: its bottom corner on one wall,
+    /// its side on the other wall's rim (the classic two-point contact). Pressed down with 10 N
+    /// at its top, the wrist holding its orientation, for a second: how far it went in (mm) and
+    /// the contact force.
+    fn tilted_peg_pressed_into_a_slot(tilt: f64, friction: f64) -> (f64, f64) {
+        const PUSH: f64 = 10.0;
+        // Held at its top, as a gripper holds a peg.
+        let held = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, -60.0], [10.0, 10.0, 0.0]))
+            .expect("peg");
+        let slot = Polyhedron::from_mesh(&shapes::rectilinear(
+            &[-40.0, -10.1, 10.1, 40.0],
+            &[-20.0, 20.0],
+            &[-60.0, -50.0, 0.0],
+            |i, _, k| !(i == 1 && k == 1),
+        ))
+        .expect("slot");
+        // The peg leans towards +x: its bottom corner at x = -10 swings onto the left wall, and
+        // its right face, 20 mm from that corner, rests on the right rim: that fixes the depth.
+        let depth = (20.2 * tilt.cos() - 20.0) / tilt.sin();
+        let rotation = na::UnitQuaternion::from_scaled_axis(Vector::new(0.0, tilt, 0.0));
+        let corner = rotation * Vector::new(-10.0, 0.0, -60.0);
+        let origin = Vector::new(-10.1, 0.0, -depth) - corner;
+        let start = Pose::from_parts(na::Translation3::from(origin), rotation);
+        let settings = SimSettings {
+            friction,
+            ..SimSettings::default()
+        };
+        let mut arm = SimArm::new(held, slot, start, settings);
+        let press = HybridCommand {
+            linear: [
+                Setpoint::Force(0.0),
+                Setpoint::Force(0.0),
+                Setpoint::Force(PUSH),
+            ],
+            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
+            origin: crate::geom::Point::from(origin),
+            ..HybridCommand::hold()
+        };
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..1000 {
+            last = arm.command(&press).expect("tick");
+        }
+        (origin.z - last.pose.translation.z, last.wrench.force.norm())
+    }
+
+    #[test]
+    fn a_peg_tilted_in_a_tight_slot_wedges_with_enough_friction() {
+        // 3° of tilt, 3.3 mm deep: the short contact length of a wedge.
+        let tilt = 3f64.to_radians();
+        let (went_in, force) = tilted_peg_pressed_into_a_slot(tilt, 0.6);
+        assert!(went_in.abs() < 0.05, "wedged, yet it went {went_in} mm in");
+        assert!(force > 9.9, "the wedge holds the full push: {force} N");
+        let (went_in, _) = tilted_peg_pressed_into_a_slot(tilt, 0.0);
+        assert!(
+            went_in > 10.0,
+            "without friction it turns upright and goes in: {went_in} mm"
+        );
+    }
+
+    #[test]
+    fn without_friction_a_block_slides_down_any_incline() {
+        let (slid, _) = block_on_incline(-0.05, 0.0, 5.0, 1.0);
+        assert!(slid.abs() > 5.0, "slid {slid}");
     }
 }
