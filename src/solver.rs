@@ -74,3 +74,23 @@ pub fn solve_with(
         other => Err(format!("{other:?}")),
     }
 }
+
+/// Dense constraint rows `(a, b)` of `A x + s = b` as clarabel's column-compressed `A` and the
+/// vector `b`.
+pub fn constraint_matrix<const N: usize>(rows: &[([f64; N], f64)]) -> (CscMatrix<f64>, Vec<f64>) {
+    let mut colptr = Vec::with_capacity(N + 1);
+    let mut rowval = Vec::with_capacity(N * rows.len());
+    let mut nzval = Vec::with_capacity(N * rows.len());
+    colptr.push(0);
+    for j in 0..N {
+        for (i, (a, _)) in rows.iter().enumerate() {
+            if a[j] != 0.0 {
+                rowval.push(i);
+                nzval.push(a[j]);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    let b = rows.iter().map(|(_, b)| *b).collect();
+    (CscMatrix::new(rows.len(), N, colptr, rowval, nzval), b)
+}

@@ -301,20 +301,22 @@ fn a_run_reports_the_clearance_the_simulator_gave_a_zero_clearance_fit() {
     );
 }
 
-#[test]
-fn the_world_of_a_program_is_written_as_convex_pieces() {
-    let dir = scratch("world");
-    let path = dir.join("world.json");
-    let out = apo(&[
+/// `apo world` of the t-slot test program into a scratch directory `name`, with `options`.
+fn world_of_t_slot(name: &str, options: &[&str]) -> (Output, PathBuf) {
+    let path = scratch(name).join("world.json");
+    let mut args = vec![
         "world",
         "tests/exec_programs/t_slot.skill",
         "-o",
         path.to_str().unwrap(),
-        "--friction",
-        "0.3",
-        "--clearance",
-        "0.2",
-    ]);
+    ];
+    args.extend(options);
+    (apo(&args), path)
+}
+
+#[test]
+fn the_world_of_a_program_is_written_as_convex_pieces() {
+    let (out, path) = world_of_t_slot("world", &["--friction", "0.3", "--clearance", "0.2"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let world: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).expect("written")).expect("JSON");
@@ -333,7 +335,8 @@ fn the_world_of_a_program_is_written_as_convex_pieces() {
                 .iter()
                 .map(|v| v[0].as_f64().unwrap())
                 .collect();
-            xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min)
+            xs.iter().cloned().fold(f64::MIN, f64::max)
+                - xs.iter().cloned().fold(f64::MAX, f64::min)
         })
         .collect();
     assert!(widths.iter().any(|w| (w - 34.8).abs() < 1e-9), "{widths:?}");
@@ -342,17 +345,11 @@ fn the_world_of_a_program_is_written_as_convex_pieces() {
 
 #[test]
 fn bad_world_options_are_diagnosed_and_write_nothing() {
-    let dir = scratch("bad-world");
-    let path = dir.join("world.json");
-    let out = apo(&[
-        "world",
-        "tests/exec_programs/t_slot.skill",
-        "-o",
-        path.to_str().unwrap(),
-        "--friction",
-        "-1",
-    ]);
-    assert_diagnosed(&out, &["friction coefficient must be a non-negative number"]);
+    let (out, path) = world_of_t_slot("bad-world", &["--friction", "-1"]);
+    assert_diagnosed(
+        &out,
+        &["friction coefficient must be a non-negative number"],
+    );
     // More clearance than the 35 mm stem has: the part would vanish.
     let out = apo(&[
         "run",
@@ -376,5 +373,9 @@ fn a_run_with_friction_and_clearance_reports_its_statements() {
         "--json",
     ]);
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    assert_eq!(report["statements"].as_array().map(Vec::len), Some(3), "{report}");
+    assert_eq!(
+        report["statements"].as_array().map(Vec::len),
+        Some(3),
+        "{report}"
+    );
 }

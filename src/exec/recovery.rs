@@ -70,20 +70,7 @@ pub fn separating_twist(
         }
     }
     let m = rows.len();
-    let mut colptr = vec![0];
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    for j in 0..7 {
-        for (i, (a, _)) in rows.iter().enumerate() {
-            if a[j] != 0.0 {
-                rowval.push(i);
-                nzval.push(a[j]);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(m, 7, colptr, rowval, nzval);
-    let b: Vec<f64> = rows.iter().map(|(_, b)| *b).collect();
+    let (a, b) = crate::solver::constraint_matrix(&rows);
     let p = CscMatrix::zeros((7, 7));
     let q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0];
     let mut cones = Vec::new();

@@ -528,6 +528,39 @@ mod friction_tests {
     use super::*;
     use crate::geom::shapes;
 
+    /// Presses the held part at `start` straight down (−z) with `force` N for `seconds`,
+    /// compliant across (like a weight, the push keeps its direction wherever the part goes) and
+    /// holding its orientation; the last measurement.
+    fn pressed_down(
+        held: Polyhedron,
+        environment: Polyhedron,
+        start: Pose,
+        friction: f64,
+        force: f64,
+        seconds: f64,
+    ) -> Measurement {
+        let settings = SimSettings {
+            friction,
+            ..SimSettings::default()
+        };
+        let mut arm = SimArm::new(held, environment, start, settings);
+        let down = HybridCommand {
+            linear: [
+                Setpoint::Force(0.0),
+                Setpoint::Force(0.0),
+                Setpoint::Force(force),
+            ],
+            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
+            origin: crate::geom::Point::from(start.translation.vector),
+            ..HybridCommand::hold()
+        };
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..(seconds / settings.period).round() as usize {
+            last = arm.command(&down).expect("tick");
+        }
+        last
+    }
+
     /// A 20 mm box resting on a plane tilted by `incline` (rad, about y), pressed straight down
     /// (as gravity would) with `force` N for `seconds`; returns how far it slid down the slope
     /// (mm) and the measured wrench at the end.
@@ -541,28 +574,9 @@ mod friction_tests {
         }
         let plane = Polyhedron::from_mesh(&plane).expect("plane");
         let start = Pose::from_parts(na::Translation3::identity(), tilt);
-        let settings = SimSettings {
-            friction,
-            ..SimSettings::default()
-        };
-        let mut arm = SimArm::new(held, plane, start, settings);
-        let down = HybridCommand {
-            // Compliant across: like a weight, the push keeps its direction wherever the block goes.
-            linear: [
-                Setpoint::Force(0.0),
-                Setpoint::Force(0.0),
-                Setpoint::Force(force),
-            ],
-            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
-            ..HybridCommand::hold()
-        };
-        let mut last = arm.measure().expect("measure");
-        for _ in 0..(seconds / settings.period) as usize {
-            last = arm.command(&down).expect("tick");
-        }
+        let last = pressed_down(held, plane, start, friction, force, seconds);
         let downhill = tilt * Vector::x();
-        let slid = last.pose.translation.vector.dot(&downhill);
-        (slid, last.wrench)
+        (last.pose.translation.vector.dot(&downhill), last.wrench)
     }
 
     #[test]
@@ -601,7 +615,6 @@ mod friction_tests {
     /// at its top, the wrist holding its orientation, for a second: how far it went in (mm) and
     /// the contact force.
     fn tilted_peg_pressed_into_a_slot(tilt: f64, friction: f64) -> (f64, f64) {
-        const PUSH: f64 = 10.0;
         // Held at its top, as a gripper holds a peg.
         let held = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, -60.0], [10.0, 10.0, 0.0]))
             .expect("peg");
@@ -619,25 +632,7 @@ mod friction_tests {
         let corner = rotation * Vector::new(-10.0, 0.0, -60.0);
         let origin = Vector::new(-10.1, 0.0, -depth) - corner;
         let start = Pose::from_parts(na::Translation3::from(origin), rotation);
-        let settings = SimSettings {
-            friction,
-            ..SimSettings::default()
-        };
-        let mut arm = SimArm::new(held, slot, start, settings);
-        let press = HybridCommand {
-            linear: [
-                Setpoint::Force(0.0),
-                Setpoint::Force(0.0),
-                Setpoint::Force(PUSH),
-            ],
-            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
-            origin: crate::geom::Point::from(origin),
-            ..HybridCommand::hold()
-        };
-        let mut last = arm.measure().expect("measure");
-        for _ in 0..1000 {
-            last = arm.command(&press).expect("tick");
-        }
+        let last = pressed_down(held, slot, start, friction, 10.0, 1.0);
         (origin.z - last.pose.translation.z, last.wrench.force.norm())
     }
 

@@ -339,7 +339,7 @@ impl Step<'_> {
             }
             cones.push(NonnegativeConeT(12));
         }
-        let (a, b) = csc(&rows);
+        let (a, b) = crate::solver::constraint_matrix(&rows);
         let cones = merge_nonnegative(cones);
         match crate::solver::solve_with(&p, &q, &a, &b, &cones, crate::solver::Accuracy::Control) {
             Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
@@ -347,25 +347,6 @@ impl Step<'_> {
             Err(status) => Err(ArmError::Solver { status }),
         }
     }
-}
-
-/// The dense rows `(a, b)` as clarabel's column-compressed `A` and the vector `b`.
-fn csc(rows: &[Equality]) -> (CscMatrix<f64>, Vec<f64>) {
-    let mut colptr = Vec::with_capacity(7);
-    let mut rowval = Vec::with_capacity(6 * rows.len());
-    let mut nzval = Vec::with_capacity(6 * rows.len());
-    colptr.push(0);
-    for j in 0..6 {
-        for (i, (a, _)) in rows.iter().enumerate() {
-            if a[j] != 0.0 {
-                rowval.push(i);
-                nzval.push(a[j]);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let b = rows.iter().map(|(_, b)| *b).collect();
-    (CscMatrix::new(rows.len(), 6, colptr, rowval, nzval), b)
 }
 
 /// Consecutive non-negative cones as one (clarabel is faster with fewer, larger cones).
