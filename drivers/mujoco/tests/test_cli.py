@@ -1,5 +1,6 @@
 """The command line, run as people run it: ``python -m apo_mujoco``."""
 
+import contextlib
 import json
 import subprocess
 import sys
@@ -16,7 +17,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "worlds"
 BOX = str(EXAMPLES / "box_on_table.json")
 
 
-def driver(*args, **kwargs):
+def driver(*args):
     """The driver as a process, from a directory of its own (nothing may depend on it)."""
     return subprocess.Popen(
         [sys.executable, "-m", "apo_mujoco", *args],
@@ -24,15 +25,28 @@ def driver(*args, **kwargs):
         stderr=subprocess.PIPE,
         text=True,
         cwd=tempfile.gettempdir(),
-        **kwargs,
     )
+
+
+@contextlib.contextmanager
+def serving(*args):
+    """The driver serving on a free port: (process, port); killed at the end if still there."""
+    process = driver(*args, "--port", "0")
+    try:
+        first = process.stdout.readline()
+        if not first.startswith("listening on "):
+            raise AssertionError(f"the driver did not listen: {first!r} {process.stderr.read()!r}")
+        yield process, first
+    finally:
+        process.kill()
+        process.wait()
+        process.stdout.close()
+        process.stderr.close()
 
 
 class Serving(unittest.TestCase):
     def test_once_serves_one_session_and_says_so(self):
-        process = driver("--world", BOX, "--port", "0", "--once")
-        try:
-            first = process.stdout.readline()
+        with serving("--world", BOX, "--once") as (process, first):
             self.assertRegex(first, r"^listening on 127\.0\.0\.1:\d+\n$")
             port = int(first.rsplit(":", 1)[1])
             client = Client(port)
@@ -47,26 +61,15 @@ class Serving(unittest.TestCase):
             rest = process.stdout.read()
             self.assertRegex(rest, r"^session 1 \(127\.0\.0\.1:\d+\): 3 commands; the client closed the connection\n$")
             self.assertEqual(process.stderr.read(), "")
-        finally:
-            process.kill()
-            process.wait()
-            process.stdout.close()
-            process.stderr.close()
 
     def test_contacts_are_reported_when_asked_for(self):
-        process = driver("--world", BOX, "--port", "0", "--once", "--contacts")
-        try:
-            port = int(process.stdout.readline().rsplit(":", 1)[1])
+        with serving("--world", BOX, "--once", "--contacts") as (process, first):
+            port = int(first.rsplit(":", 1)[1])
             client = Client(port)
             client.ask({"type": "hello", "seq": 0, "protocol": 1, "client": "test"})
             self.assertEqual(client.ask({"type": "start", "seq": 1})["contacts"], 0)
             client.close()
             self.assertEqual(process.wait(timeout=30), 0)
-        finally:
-            process.kill()
-            process.wait()
-            process.stdout.close()
-            process.stderr.close()
 
 
 class BadInput(unittest.TestCase):
@@ -135,20 +138,14 @@ class SavedModel(unittest.TestCase):
     def test_the_saved_model_is_the_one_served(self):
         with tempfile.TemporaryDirectory() as directory:
             path = Path(directory) / "model.xml"
-            process = driver("--world", BOX, "--port", "0", "--once", "--save-model", str(path))
-            try:
-                port = int(process.stdout.readline().rsplit(":", 1)[1])
+            with serving("--world", BOX, "--once", "--save-model", str(path)) as (process, first):
+                port = int(first.rsplit(":", 1)[1])
                 model = mujoco.MjModel.from_xml_path(str(path))
                 self.assertEqual(model.ngeom, 2)
                 self.assertAlmostEqual(float(model.body_mass[1]), 0.05)
                 self.assertAlmostEqual(float(model.opt.timestep), 0.00025)
                 Client(port).close()
                 self.assertEqual(process.wait(timeout=30), 0)
-            finally:
-                process.kill()
-                process.wait()
-                process.stdout.close()
-                process.stderr.close()
 
 
 if __name__ == "__main__":

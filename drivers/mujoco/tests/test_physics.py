@@ -179,6 +179,25 @@ class Friction(unittest.TestCase):
         self.assertLess(forces.std(axis=0).max(), 0.01)
 
 
+class Insertion(unittest.TestCase):
+    def test_the_t_peg_goes_down_the_slot_and_seats_with_clearance(self):
+        # The T-peg's 35 mm stem in the U-block's 35 mm slot: with 0.2 mm of clearance it
+        # slides down (0.1 mm per side) until its head sits on the towers and its stem's end
+        # on the base at once, 0.1 mm lower than without clearance (the head's underside moved
+        # up by that much in the peg's frame).
+        document = worlds.t_peg_over_u_block(friction=0.3)
+        document["start"] = [0, 10, 0, 0, 0, 0, 1]
+        arm = support.station(document, clearance=0.2).open_arm()
+        arm.start(None)
+        last = run(arm, command(linear=(velocity(0.0), force(-5.0), velocity(0.0))), 900)[-1]
+        x, y, z = position_mm(last)
+        self.assertAlmostEqual(y, -0.1, delta=BOUND)
+        self.assertLess(abs(x) + abs(z), 1e-6)
+        np.testing.assert_allclose(last.wrench, [0.0, 5.0, 0.0, 0.0, 0.0, 0.0], atol=1e-3)
+        # Both towers under the head (4 points each) and the stem's end on the base (4).
+        self.assertEqual(last.contacts, 12)
+
+
 class Start(unittest.TestCase):
     def test_a_start_inside_the_environment_is_refused(self):
         arm = support.station(worlds.box_on_table()).open_arm()

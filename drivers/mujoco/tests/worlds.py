@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 
@@ -34,6 +35,8 @@ def rotation_about_y(angle):
 
 
 def world(environment, held, start=None, friction=None, names=("table", "box")):
+    """A world document; its pieces are copies, so a test may spoil them."""
+    environment, held = copy.deepcopy(environment), copy.deepcopy(held)
     document = {
         "format": "apo-world",
         "version": 1,
