@@ -18,8 +18,8 @@ import mujoco
 import numpy as np
 
 from . import spatial
-from .model import Scene
 from .arm import ArmFault, Command, Measurement, Pose
+from .model import Scene
 from .wrist import Twist, Wrist
 
 #: The largest product of the highest wrist frequency and the time step that is integrated
@@ -169,11 +169,12 @@ class SimulatedArm:
         relative[:3] = twist.velocity_at(self.hand.position) - v[:3]
         relative[3:] = twist.angular - rotation @ v[3:]
         wrench = self.wrist.wrench(self.hand, held, relative, damping)
-        # MuJoCo applies xfrc_applied at the centre of mass: move the torque there.
-        arm = -(rotation @ centre_of_mass)
+        # MuJoCo applies xfrc_applied at the centre of mass: move the torque there (the lever
+        # from the centre of mass to the origin, where the wrist's force acts).
+        lever = -(rotation @ centre_of_mass)
         applied = self.data.xfrc_applied[self.scene.held_body]
         applied[:3] = wrench[:3]
-        applied[3:] = wrench[3:] + spatial.cross(arm, wrench[:3])
+        applied[3:] = wrench[3:] + spatial.cross(lever, wrench[:3])
 
     def _sign(self, geom1: int, geom2: int) -> float:
         """How a contact's force acts on the held object: MuJoCo's contact force acts on geom2

@@ -39,8 +39,10 @@ class WristSettings:
     rotational_stiffness: float = 2.0
     #: 1: every mode of the object on the wrist critically damped.
     damping_ratio: float = 1.0
-    #: m/(N s) for force axes, rad/(N m s) for torque axes (apo: 50 mm/(N s)).
+    #: m/(N s): the admittance of force axes (apo: 50 mm/(N s)).
     force_gain: float = 0.05
+    #: rad/(N m s): the admittance of torque axes (apo uses the same number, 50).
+    torque_gain: float = 50.0
     #: m/s: the fastest a force axis moves the hand (apo: 20 mm/s).
     max_force_speed: float = 0.02
     #: rad/s: the fastest a torque axis turns the hand.
@@ -68,7 +70,6 @@ class Twist:
     def velocity_at(self, point: np.ndarray) -> np.ndarray:
         """m/s: the velocity of the hand's point at ``point``."""
         return self.linear + spatial.cross(self.angular, point - self.centre)
-
 
 
 def offset(hand: Pose, held: Pose) -> np.ndarray:
@@ -117,18 +118,18 @@ class Wrist:
         spring = self.stiffness_diagonal * offset(hand, held)
         s = self.settings
 
-        def rate(setpoint: Setpoint, axis: np.ndarray, push: np.ndarray, cap: float) -> float:
+        def rate(setpoint: Setpoint, axis: np.ndarray, push: np.ndarray, gain: float, cap: float) -> float:
             if setpoint.kind == "velocity":
                 return setpoint.value
-            return float(np.clip(s.force_gain * (setpoint.value - push @ axis), -cap, cap))
+            return float(np.clip(gain * (setpoint.value - push @ axis), -cap, cap))
 
         linear = np.zeros(3)
         angular = np.zeros(3)
         for i in range(3):
             axis = command.linear_axes[:, i]
-            linear += axis * rate(command.linear[i], axis, spring[:3], s.max_force_speed)
+            linear += axis * rate(command.linear[i], axis, spring[:3], s.force_gain, s.max_force_speed)
             axis = command.angular_axes[:, i]
-            angular += axis * rate(command.angular[i], axis, spring[3:], s.max_torque_speed)
+            angular += axis * rate(command.angular[i], axis, spring[3:], s.torque_gain, s.max_torque_speed)
         return Twist(np.asarray(command.origin, dtype=float), linear, angular)
 
 
