@@ -5,8 +5,8 @@ task as unions of convex pieces, each piece both as its corner vertices and as t
 ``n . x <= d`` that bound it, with a flag per plane saying whether it lies on the object's outer
 surface or is an internal cut between pieces. This module owns everything that is done to that
 geometry before the physics sees it: the checks (every fault is a :class:`WorldError` naming the
-field), the clearance (the held part's outer planes moved inwards, its vertices recomputed from
-the planes) and the pieces' volumes (the held body's mass is shared out by volume).
+field), the clearance (the held part's outer planes moved inwards and its internal cuts outwards,
+its vertices recomputed from the planes) and the pieces' volumes (the held body's mass is shared out by volume).
 
 Lengths here stay in millimetres, as in the file; the model builder converts to metres.
 """
@@ -66,9 +66,10 @@ class Piece:
         return total
 
     def shrunk(self, clearance: float) -> Piece:
-        """The piece with every outer plane moved inwards by ``clearance / 2`` (internal cuts
-        stay), its vertices recomputed as the corners of the new planes."""
-        offset = np.array([clearance / 2.0 if outer else 0.0 for outer in self.outer])
+        """The piece with every outer plane moved inwards by ``clearance / 2`` and every internal
+        cut outwards by as much (so that neighbouring pieces still meet where an outer plane of
+        one covers a cut of the other), its vertices recomputed as the corners of the planes."""
+        offset = np.array([clearance / 2.0 if outer else -clearance / 2.0 for outer in self.outer])
         planes = self.planes.copy()
         planes[:, 3] -= offset
         return replace(self, planes=planes, vertices=vertices_of(planes))

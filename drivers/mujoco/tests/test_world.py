@@ -135,14 +135,15 @@ class Clearance(unittest.TestCase):
         # The environment keeps its size.
         np.testing.assert_array_equal(world.environment.pieces[0].vertices, worlds.TABLE[0]["vertices"])
 
-    def test_internal_cuts_stay_and_the_concave_corner_stays_sharp(self):
+    def test_internal_cuts_move_out_and_the_concave_corner_stays_sharp(self):
         world = from_document(worlds.t_peg_over_u_block()).with_clearance(0.2)
         stem, head = world.held.pieces
         stem_low, stem_high = extent([stem])
         head_low, head_high = extent([head])
-        # The stem is 0.1 mm thinner on each side; its top is an internal cut and stays.
+        # The stem is 0.1 mm thinner on each side; its top is an internal cut and moves up as
+        # far as the head's underside moves up.
         np.testing.assert_allclose(stem_low, [-17.4, -34.9, -17.4], atol=1e-12)
-        np.testing.assert_allclose(stem_high, [17.4, 35.0, 17.4], atol=1e-12)
+        np.testing.assert_allclose(stem_high, [17.4, 35.1, 17.4], atol=1e-12)
         np.testing.assert_allclose(head_low, [-34.9, 35.1, -17.4], atol=1e-12)
         np.testing.assert_allclose(head_high, [34.9, 52.9, 17.4], atol=1e-12)
         # Each piece is still a box (its corners are exact plane intersections), so the
@@ -154,9 +155,9 @@ class Clearance(unittest.TestCase):
         self.assertEqual(float(np.dot(side[:3], underside[:3])), 0.0)
         self.assertAlmostEqual(side[3], 17.4)
         self.assertAlmostEqual(-underside[3], 35.1)
-        # The head's underside is (partly) outer and moves; the stem's top is internal and
-        # stays: inside the part the two are clearance / 2 apart.
-        self.assertAlmostEqual(head_low[1] - stem_high[1], 0.1)
+        # The head's underside is (partly) outer and moves in; the stem's top, an internal cut,
+        # moves out: the two still meet, so no slit opens inside the part.
+        self.assertAlmostEqual(head_low[1] - stem_high[1], 0.0)
 
     def test_vertices_from_planes_of_a_tilted_wedge(self):
         # A wedge: the unit cube cut by the plane x + z <= 1; its corners are 6 of the cube's.
