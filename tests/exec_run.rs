@@ -91,7 +91,9 @@ fn an_unexpected_wall_contact_is_detected_and_recovered_from() {
     // It was slid off the wall (its face at y = 45) along the floor, by more than the tolerance.
     let p = arm.object().translation.vector;
     assert!(
-        p.y < 45.0 - exec::EXECUTION_TOLERANCE && p.y > 41.0 && p.z.abs() < 0.1,
+        p.y < 45.0 - exec::ExecSettings::default().max_state_tolerance
+            && p.y > 41.0
+            && p.z.abs() < 0.1,
         "{p}"
     );
     // Without the misplacement there is nothing to recover from.
@@ -119,7 +121,7 @@ fn a_missing_contact_cannot_be_recovered_and_the_arm_stops() {
         "{rendered}"
     );
     assert!(
-        rendered.contains("pressing with 12 N did not seat it")
+        rendered.contains("did not settle it onto `against_wall`")
             && rendered.contains("an intended contact is missing"),
         "{rendered}"
     );
@@ -147,9 +149,9 @@ fn program_against_replay(
         };
         let world = World::new(&demonstration.geometry.parts, &WorldOptions::default())
             .expect("the demonstration's world");
-        let replayed = demonstration
-            .run_sim(&options, &world, SimSettings::default())
-            .expect("replays");
+        let mut arm =
+            SimArm::in_world(&world, demonstration.start(&offset), SimSettings::default());
+        let replayed = demonstration.run(&mut arm, &options).expect("replays");
         replay_successes += usize::from(replayed.success);
     }
     (program_successes, replay_successes)

@@ -80,6 +80,35 @@ pub struct Measurement {
     pub contacts: Option<usize>,
 }
 
+/// How far an arm's measurements may be off the truth: what its driver reports (docs/protocol.md,
+/// `welcome`). The interpreter widens what depends on measurement by it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Accuracy {
+    /// mm: the measured pose's position (a simulator's contact penetration, a real arm's
+    /// calibration).
+    pub position: f64,
+    /// rad: the measured pose's orientation.
+    pub angle: f64,
+    /// N: the noise of the measured wrench's force.
+    pub force: f64,
+}
+
+impl Accuracy {
+    /// What the interpreter assumes of an arm that does not say.
+    pub const UNREPORTED: Accuracy = Accuracy {
+        position: 0.05,
+        angle: 0.001,
+        force: 0.2,
+    };
+
+    /// Whether every figure is finite and non-negative.
+    pub fn is_valid(&self) -> bool {
+        [self.position, self.angle, self.force]
+            .iter()
+            .all(|x| x.is_finite() && *x >= 0.0)
+    }
+}
+
 /// Why an arm could not execute a command.
 #[derive(Debug, Clone, PartialEq, thiserror::Error, miette::Diagnostic)]
 pub enum ArmError {
@@ -180,6 +209,10 @@ pub trait Arm {
     fn stop(&mut self) -> Result<(), ArmError>;
     /// Whether the arm has been stopped and not commanded since.
     fn is_stopped(&self) -> bool;
+    /// How far its measurements may be off.
+    fn accuracy(&self) -> Accuracy {
+        Accuracy::UNREPORTED
+    }
 }
 
 /// A borrowed arm is an arm (so that an [`crate::exec::Execution`] can own or borrow one).
@@ -198,5 +231,8 @@ impl<T: Arm + ?Sized> Arm for &mut T {
     }
     fn is_stopped(&self) -> bool {
         (**self).is_stopped()
+    }
+    fn accuracy(&self) -> Accuracy {
+        (**self).accuracy()
     }
 }

@@ -132,6 +132,10 @@ pub enum Reply {
         period: f64,
         units: Units,
         frames: Frames,
+        /// How far its measurements may be off (optional; apo assumes
+        /// [`super::Accuracy::UNREPORTED`] without it).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        accuracy: Option<super::Accuracy>,
     },
     /// Answers `start`, `measure` and `command`.
     Measurement {

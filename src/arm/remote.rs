@@ -12,7 +12,7 @@ use std::net::{Shutdown, SocketAddr, TcpStream, ToSocketAddrs};
 use std::time::{Duration, Instant};
 
 use super::protocol::{self, Frames, LineReader, ReadFault, Reply, Request, Units, WireCommand};
-use super::{Arm, ArmError, HybridCommand, Measurement};
+use super::{Accuracy, Arm, ArmError, HybridCommand, Measurement};
 use crate::geom::Pose;
 
 /// How long the client waits.
@@ -55,6 +55,7 @@ pub struct RemoteArm {
     seq: u64,
     period: f64,
     arm: String,
+    accuracy: Accuracy,
     timeout: Duration,
     setup_timeout: Duration,
     stopped: bool,
@@ -97,6 +98,7 @@ impl RemoteArm {
             seq: 0,
             period: 0.0,
             arm: String::new(),
+            accuracy: Accuracy::UNREPORTED,
             timeout: settings.setup_timeout,
             setup_timeout: settings.setup_timeout,
             stopped: true,
@@ -115,12 +117,21 @@ impl RemoteArm {
                 period,
                 units,
                 frames,
+                accuracy,
                 ..
             } => arm
                 .check_welcome(protocol, period, &units, &frames)
+                .and_then(|()| match accuracy {
+                    Some(accuracy) if !accuracy.is_valid() => Err(format!(
+                        "its accuracy {} is not finite and non-negative",
+                        serde_json::json!(accuracy)
+                    )),
+                    _ => Ok(()),
+                })
                 .map(|()| {
                     arm.period = period;
                     arm.arm = name;
+                    arm.accuracy = accuracy.unwrap_or(Accuracy::UNREPORTED);
                 }),
             other => Err(format!("expected `welcome`, got `{}`", other.kind())),
         };
@@ -372,6 +383,10 @@ impl Arm for RemoteArm {
 
     fn is_stopped(&self) -> bool {
         self.stopped
+    }
+
+    fn accuracy(&self) -> Accuracy {
+        self.accuracy
     }
 }
 

@@ -21,6 +21,10 @@ pub trait Station {
     fn name(&self) -> String;
     /// The control period (s).
     fn period(&self) -> f64;
+    /// How far the arm's measurements may be off, if the station says.
+    fn accuracy(&self) -> Option<super::Accuracy> {
+        None
+    }
     /// An arm holding the object at `pose` (`None`: the station's default start), or why not.
     fn start(&mut self, pose: Option<Pose>) -> Result<Box<dyn Arm>, String>;
 }
@@ -70,6 +74,7 @@ pub fn serve_session(mut stream: TcpStream, station: &mut dyn Station) -> Sessio
                         period: station.period(),
                         units: Units::expected(),
                         frames: Frames::expected(),
+                        accuracy: station.accuracy(),
                     })
                 } else {
                     Err(format!(

@@ -53,6 +53,10 @@ impl Station for SimStation {
         self.settings.period
     }
 
+    fn accuracy(&self) -> Option<crate::arm::Accuracy> {
+        Some(self.settings.accuracy())
+    }
+
     fn start(&mut self, pose: Option<Pose>) -> Result<Box<dyn Arm>, String> {
         Ok(Box::new(SimArm::in_world(
             &self.world,

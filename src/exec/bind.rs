@@ -84,6 +84,37 @@ impl Cond {
         }
     }
 
+    /// The thresholds of the comparisons that end the motion when a force or torque *rises*
+    /// above them (not under a `not`): a motion with one makes contact.
+    pub fn rising_force_thresholds(&self) -> Vec<f64> {
+        match self {
+            Cond::Compare(
+                Measure::Force(_) | Measure::Torque(_),
+                CompareOp::Greater | CompareOp::GreaterEqual,
+                value,
+            ) => vec![*value],
+            Cond::Compare(..) | Cond::Not(_) => Vec::new(),
+            Cond::And(all) | Cond::Or(all) => {
+                all.iter().flat_map(Cond::rising_force_thresholds).collect()
+            }
+        }
+    }
+
+    /// The thresholds below which a force along `direction` (or its magnitude) must fall to end
+    /// the motion: the `release` of a slide.
+    pub fn falling_force_thresholds(&self) -> Vec<f64> {
+        match self {
+            Cond::Compare(Measure::Force(_), CompareOp::Less | CompareOp::LessEqual, value) => {
+                vec![*value]
+            }
+            Cond::Compare(..) | Cond::Not(_) => Vec::new(),
+            Cond::And(all) | Cond::Or(all) => all
+                .iter()
+                .flat_map(Cond::falling_force_thresholds)
+                .collect(),
+        }
+    }
+
     /// Whether any comparison counts contacts (so that the interpreter must know them).
     pub fn needs_contacts(&self) -> bool {
         match self {
@@ -129,9 +160,18 @@ pub struct BoundMotion {
     pub angular: Option<Angular>,
     pub until: Option<Cond>,
     pub precise: bool,
-    /// The rotation is torque-controlled at 0 N·m (the interpreter's seating; no statement
-    /// writes it).
-    pub comply_rotation: bool,
+    /// What the interpreter leaves compliant (no statement writes it).
+    pub compliance: Compliance,
+}
+
+/// Axes the interpreter makes force-controlled at zero, so that the contacts decide there.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Compliance {
+    /// The rotation (settling a part onto its contacts).
+    pub rotation: bool,
+    /// The translation across both the motion and its press (keeping contacts while moving
+    /// along them).
+    pub across: bool,
 }
 
 /// One thing the interpreter executes.
@@ -347,7 +387,7 @@ fn bind_motion(
             .as_ref()
             .map(|c| bind_condition(c, env))
             .transpose()?,
-        comply_rotation: false,
+        compliance: Compliance::default(),
         precise: match &motion.precise {
             None => false,
             Some(ast::Precise {

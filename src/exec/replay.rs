@@ -8,8 +8,6 @@ use std::path::{Path, PathBuf};
 
 use super::{ExecError, Geometry, Outcome, Perturbation, RunReport, StatementReport, TraceRow};
 use crate::analysis::Scene;
-use crate::arm::sim::{SimArm, SimSettings};
-use crate::arm::world::World;
 use crate::arm::{Arm, HybridCommand, Setpoint};
 use crate::geom::{na, Point, Pose};
 use crate::lang::Problem;
@@ -55,7 +53,7 @@ pub struct Replay {
 impl Replay {
     pub fn load(path: &Path, tolerance: Option<f64>) -> Result<Replay, ExecError> {
         let scene = Scene::load(path, tolerance)?;
-        let mut geometry = Geometry::of_scene(&scene)?;
+        let mut geometry = Geometry::of_scene(&scene, &super::ExecSettings::default())?;
         let scale = scene.demonstration.units.in_metres() * 1e3;
         let mut poses = Vec::new();
         for frame in &scene.demonstration.frames {
@@ -81,17 +79,6 @@ impl Replay {
     /// The perturbed start pose.
     pub fn start(&self, offset: &Perturbation) -> Pose {
         offset.apply(&self.poses[0])
-    }
-
-    /// Replays on a simulator of `world` placed at the perturbed start.
-    pub fn run_sim(
-        &mut self,
-        options: &ReplayOptions,
-        world: &World,
-        settings: SimSettings,
-    ) -> Result<RunReport, ExecError> {
-        let mut arm = SimArm::in_world(world, self.start(&options.offset), settings);
-        self.run(&mut arm, options)
     }
 
     /// Replays on `arm`, which holds the object at [`Replay::start`].
@@ -165,7 +152,7 @@ impl Replay {
         let end = arm.measure()?;
         if failure.is_none() {
             let reached = self.geometry.signature(&end.pose)?;
-            if !reached.matches(&self.expected, self.geometry.tolerance) {
+            if !reached.matches(&self.expected, &self.geometry.comparison) {
                 failure = Some(
                     Problem::error(
                         super::codes::STATE,

@@ -5,14 +5,19 @@
 //! 1. their DOF indices are equal (`t(m,d,c)`, `r(m,d,c)`, restricted and singular counts), and
 //! 2. they touch the same *contact planes*: every contact is reduced to the plane it lies in —
 //!    its unit normal and the offset `n · p` of its point — and the two sets of planes are equal
-//!    (normals within [`PLANE_ANGLE`], offsets within the contact tolerance). A plane that
+//!    (normals within the plane angle, offsets within the contact tolerance). A plane that
 //!    turns with the held object is also the same when it lies on the same held face (FV,
 //!    compared in the held object's frame) or passes through the same two edges (EE): the held
 //!    object may turn within a state (a peg rocking on two edges), and its faces with it.
 //!
 //! A singular expected state (a configuration, not a region) is reached when the reached state
-//! is singular, its planes are all the expected state's, and the part is within
-//! [`SINGULAR_ANGLE`] of the declared orientation.
+//! is singular, its planes are all the expected state's, and the part is within the singular
+//! angle of the declared orientation. It is *passed through* when the part has left the state it
+//! came from, is within the singular angle of the declared orientation, and every plane it
+//! touches is one of the singular state's (whose alternatives include the planes of the states
+//! on either side of it), or it touches nothing within the singular distance of the declared
+//! position: a slide that ends a little past the corner it was to reach, or that let go there,
+//! has still reached it.
 //!
 //! Planes rather than feature pairs make the comparison tolerant to the variants of one face
 //! contact: an edge lying on a face gives two VF contacts, or a VF and an EE when the edge
@@ -25,13 +30,20 @@ use crate::contact::{Contact, ContactKind, ContactSet, Feature};
 use crate::dof::DofIndices;
 use crate::geom::{Pose, Vector};
 
-/// Normals closer than this (rad) are the same plane's.
-pub const PLANE_ANGLE: f64 = 0.05;
-
-/// A singular state is reached within this turn (rad) of its declared orientation: it is a
-/// configuration, not a region, and its features can be singular at other orientations too (a
-/// rocking peg's corner touches the tower edge degrees before the peg is upright).
-pub const SINGULAR_ANGLE: f64 = 0.09;
+/// How two contact states are compared.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// mm: plane offsets this close are the same plane.
+    pub tolerance: f64,
+    /// rad: normals this close are the same plane's.
+    pub plane_angle: f64,
+    /// rad: a singular state is reached within this turn of its declared orientation: it is a
+    /// configuration, not a region, and its features can be singular at other orientations too
+    /// (a rocking peg's corner touches the tower edge degrees before the peg is upright).
+    pub singular_angle: f64,
+    /// mm: a singular state is passed through within this distance of its declared position.
+    pub singular_distance: f64,
+}
 
 /// The plane a contact lies in, in the environment frame, and what the contact keeps when the
 /// held object turns within the state.
@@ -82,9 +94,9 @@ impl PlaneOwner {
     }
 }
 
-/// Two planes (unit normal, offset) within [`PLANE_ANGLE`] and `tolerance` of each other.
-fn close(a: (Vector, f64), b: (Vector, f64), tolerance: f64) -> bool {
-    a.0.dot(&b.0) >= PLANE_ANGLE.cos() && (a.1 - b.1).abs() <= tolerance
+/// Two planes (unit normal, offset) within the comparison's angle and tolerance of each other.
+fn close(a: (Vector, f64), b: (Vector, f64), comparison: &Comparison) -> bool {
+    a.0.dot(&b.0) >= comparison.plane_angle.cos() && (a.1 - b.1).abs() <= comparison.tolerance
 }
 
 impl ContactPlane {
@@ -115,10 +127,10 @@ impl ContactPlane {
 
     /// The same plane: on the same held face, or through the same two edges, or else the same
     /// plane in the environment frame (which also matches the variants of one face contact).
-    pub fn same(&self, other: &ContactPlane, tolerance: f64) -> bool {
+    pub fn same(&self, other: &ContactPlane, comparison: &Comparison) -> bool {
         let same_edges = self.owner.edges().is_some() && self.owner.edges() == other.owner.edges();
         let same_held_plane = match (self.owner.held_plane(), other.owner.held_plane()) {
-            (Some(a), Some(b)) => close(a, b, tolerance),
+            (Some(a), Some(b)) => close(a, b, comparison),
             _ => false,
         };
         same_edges
@@ -126,16 +138,16 @@ impl ContactPlane {
             || close(
                 (self.normal, self.offset),
                 (other.normal, other.offset),
-                tolerance,
+                comparison,
             )
     }
 
     /// The same plane owned the same way: a duplicate, which a plane set keeps once. (Merging
     /// planes that are only [`ContactPlane::same`] would drop what an owner lets match later.)
-    fn duplicate(&self, other: &ContactPlane, tolerance: f64) -> bool {
+    fn duplicate(&self, other: &ContactPlane, comparison: &Comparison) -> bool {
         match (self.owner, other.owner) {
             (PlaneOwner::Environment, PlaneOwner::Environment)
-            | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. }) => self.same(other, tolerance),
+            | (PlaneOwner::Held { .. }, PlaneOwner::Held { .. }) => self.same(other, comparison),
             (PlaneOwner::Edges { .. }, PlaneOwner::Edges { .. }) => {
                 self.owner.edges() == other.owner.edges()
             }
@@ -157,11 +169,15 @@ pub struct StateSignature {
 }
 
 /// The distinct planes of a contact set's contacts (singular alternatives included).
-pub fn contact_planes(contacts: &ContactSet, pose: &Pose, tolerance: f64) -> Vec<ContactPlane> {
+pub fn contact_planes(
+    contacts: &ContactSet,
+    pose: &Pose,
+    comparison: &Comparison,
+) -> Vec<ContactPlane> {
     let mut planes: Vec<ContactPlane> = Vec::new();
     for c in &contacts.contacts {
         let plane = ContactPlane::of(c, pose);
-        if !planes.iter().any(|p| p.duplicate(&plane, tolerance)) {
+        if !planes.iter().any(|p| p.duplicate(&plane, comparison)) {
             planes.push(plane);
         }
     }
@@ -169,13 +185,13 @@ pub fn contact_planes(contacts: &ContactSet, pose: &Pose, tolerance: f64) -> Vec
 }
 
 /// Whether every plane of `a` is a plane of `b`.
-fn covered(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
-    a.iter().all(|p| b.iter().any(|q| p.same(q, tolerance)))
+fn covered(a: &[ContactPlane], b: &[ContactPlane], comparison: &Comparison) -> bool {
+    a.iter().all(|p| b.iter().any(|q| p.same(q, comparison)))
 }
 
 /// Whether two plane sets are the same (each plane of one is a plane of the other).
-fn same_planes(a: &[ContactPlane], b: &[ContactPlane], tolerance: f64) -> bool {
-    covered(a, b, tolerance) && covered(b, a, tolerance)
+fn same_planes(a: &[ContactPlane], b: &[ContactPlane], comparison: &Comparison) -> bool {
+    covered(a, b, comparison) && covered(b, a, comparison)
 }
 
 impl StateSignature {
@@ -184,9 +200,9 @@ impl StateSignature {
         indices: DofIndices,
         pose: Pose,
         observed: Pose,
-        tolerance: f64,
+        comparison: &Comparison,
     ) -> StateSignature {
-        let planes = contact_planes(&contacts, &pose, tolerance);
+        let planes = contact_planes(&contacts, &pose, comparison);
         StateSignature {
             indices,
             planes,
@@ -197,14 +213,35 @@ impl StateSignature {
     }
 
     /// Whether `self` (reached) is the same contact state as `expected`.
-    pub fn matches(&self, expected: &StateSignature, tolerance: f64) -> bool {
+    pub fn matches(&self, expected: &StateSignature, comparison: &Comparison) -> bool {
         if expected.is_singular() {
-            let turned = (self.observed.rotation.inverse() * expected.observed.rotation).angle();
-            return self.is_singular()
-                && turned <= SINGULAR_ANGLE
-                && covered(&self.planes, &expected.planes, tolerance);
+            return self.is_singular() && self.near_singular(expected, comparison);
         }
-        self.indices == expected.indices && same_planes(&self.planes, &expected.planes, tolerance)
+        self.indices == expected.indices && same_planes(&self.planes, &expected.planes, comparison)
+    }
+
+    /// Whether `self` (reached, coming from `source`) has passed through the singular state
+    /// `singular`: it left `source`, turned no further than the singular angle from the
+    /// declared configuration, and touches only planes of `singular` — or touches nothing
+    /// within the singular distance of it (a slide whose support ended has let go there).
+    pub fn passed_through(
+        &self,
+        singular: &StateSignature,
+        source: &StateSignature,
+        comparison: &Comparison,
+    ) -> bool {
+        let moved =
+            (self.observed.translation.vector - singular.observed.translation.vector).norm();
+        singular.is_singular()
+            && !self.matches(source, comparison)
+            && (!self.contacts.contacts.is_empty() || moved <= comparison.singular_distance)
+            && self.near_singular(singular, comparison)
+    }
+
+    /// Every plane one of `singular`'s, the part within the singular angle of its orientation.
+    fn near_singular(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
+        let turned = (self.observed.rotation.inverse() * singular.observed.rotation).angle();
+        turned <= comparison.singular_angle && covered(&self.planes, &singular.planes, comparison)
     }
 
     /// Whether the state has a singular contact.
@@ -216,11 +253,11 @@ impl StateSignature {
     pub fn split<'a>(
         &'a self,
         expected: &StateSignature,
-        tolerance: f64,
+        comparison: &Comparison,
     ) -> (Vec<&'a Contact>, Vec<&'a Contact>) {
         self.contacts.contacts.iter().partition(|c| {
             let plane = ContactPlane::of(c, &self.pose);
-            expected.planes.iter().any(|p| p.same(&plane, tolerance))
+            expected.planes.iter().any(|p| p.same(&plane, comparison))
         })
     }
 

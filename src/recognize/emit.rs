@@ -201,11 +201,28 @@ fn statement(transition: &Transition, from: &State, to: &State, mm: f64) -> Stri
         .or_else(|| p.displacement.try_normalize(1e-12))
         .unwrap_or_else(Vector::zeros);
     match transition.statement {
-        Statement::MakeContact => format!(
-            "make_contact dir {} speed {speed} mm/s threshold {} N -> {target}",
-            unit_vector(&direction),
-            number(p.force_threshold)
-        ),
+        Statement::MakeContact => {
+            let mut text = format!(
+                "make_contact dir {} speed {speed} mm/s threshold {} N",
+                unit_vector(&direction),
+                number(p.force_threshold)
+            );
+            // A target turned against the source: the statement turns the part itself, about
+            // its contacts, before it approaches.
+            let turn = (to.pose.rotation * from.pose.rotation.inverse()).scaled_axis();
+            if turn.norm() > MAKE_CONTACT_TURN {
+                let centre = centroid(&from.contacts)
+                    .unwrap_or_else(|| Point::from(from.pose.translation.vector));
+                let _ = write!(
+                    text,
+                    " turn {} deg about {} mm",
+                    vector(&(turn * (180.0 / std::f64::consts::PI))),
+                    vector(&(centre.coords * mm))
+                );
+            }
+            let _ = write!(text, " -> {target}");
+            text
+        }
         Statement::MakeContactRot => format!(
             "make_contact_rot axis {} about {} mm speed {degrees_per_second} deg/s threshold {} N -> {target}",
             unit_vector(&p.rotation_axis.unwrap_or_else(Vector::z)),
@@ -256,6 +273,10 @@ fn statement(transition: &Transition, from: &State, to: &State, mm: f64) -> Stri
         Statement::PassThrough => String::new(),
     }
 }
+
+/// rad: a `make_contact` whose target is turned more than this against its source turns the part
+/// itself; less is left to the wrist's compliance and settling.
+const MAKE_CONTACT_TURN: f64 = 0.035;
 
 fn signed_axis(axis: Option<Vector>, angle: f64) -> Vector {
     let axis = axis.unwrap_or_else(Vector::z);

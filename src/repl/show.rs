@@ -38,14 +38,14 @@ pub fn contacts(program: &LoadedProgram, measurement: &Measurement) -> String {
     if found.contacts.is_empty() {
         return format!(
             "no contact within the {} mm tolerance at the arm's pose\n",
-            geometry.tolerance
+            geometry.tolerance()
         );
     }
     let n = found.contacts.len();
     let mut out = format!(
         "{n} contact{} within the {} mm tolerance at the arm's pose:\n",
         if n == 1 { "" } else { "s" },
-        geometry.tolerance
+        geometry.tolerance()
     );
     for c in &found.contacts {
         let group = c

@@ -28,7 +28,7 @@
 mod step;
 
 use super::world::World;
-use super::{Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
+use super::{Accuracy, Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
 use crate::contact::{self, ContactSettings};
 use crate::geom::{na, Polyhedron, Pose, Vector};
 use step::{dot6, Row, Step, ROTATION_SCALE};
@@ -54,6 +54,18 @@ pub struct SimSettings {
     pub max_torque_speed: f64,
     /// The Coulomb coefficient between the held object and the environment.
     pub friction: f64,
+}
+
+impl SimSettings {
+    /// How exactly the simulator measures: its contacts may rest up to the penetration
+    /// allowance deep, and its pose and wrench are otherwise exact.
+    pub fn accuracy(&self) -> Accuracy {
+        Accuracy {
+            position: self.penetration_allowance,
+            angle: 0.0,
+            force: 0.0,
+        }
+    }
 }
 
 impl Default for SimSettings {
@@ -89,6 +101,8 @@ pub struct SimArm {
     allowance_ticks: usize,
     /// Ticks whose step clarabel solved (the shortcut did not answer).
     clarabel_ticks: usize,
+    /// Ticks whose overlapping contacts were resolved without friction.
+    frictionless_ticks: usize,
 }
 
 impl SimArm {
@@ -117,6 +131,7 @@ impl SimArm {
             rows: Vec::new(),
             allowance_ticks: 0,
             clarabel_ticks: 0,
+            frictionless_ticks: 0,
         }
     }
 
@@ -142,6 +157,11 @@ impl SimArm {
     /// gave a zero-clearance fit (reported with a run's results).
     pub fn allowance_ticks(&self) -> usize {
         self.allowance_ticks
+    }
+
+    /// How many ticks so far resolved overlapping contacts without friction.
+    pub fn frictionless_ticks(&self) -> usize {
+        self.frictionless_ticks
     }
 
     /// How many ticks so far clarabel solved (the rest took the step's shortcut).
@@ -281,21 +301,35 @@ impl SimArm {
     }
 
     /// The object's twist (origin velocity, scaled rotation) for this tick: contacts held at
-    /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance.
+    /// zero gap, or, when that is infeasible (a zero-clearance fit), within the allowance. When
+    /// even that is infeasible with friction (contacts that overlap beyond the allowance, as
+    /// linearisation can leave them in a wedge), the tick resolves the overlap without friction:
+    /// friction cannot hold a part inside another.
     fn solve(&mut self) -> Result<[f64; 6], ArmError> {
         let allowance = self.settings.penetration_allowance;
-        // Bounded steps first; a contact that needs a larger push to resolve gets it unbounded.
-        for (epsilon, bounded) in [(0.0, true), (allowance, true), (allowance, false)] {
-            match self.step().solve(epsilon, bounded) {
-                Ok(Some((u, by_clarabel))) => {
-                    self.allowance_ticks += usize::from(epsilon > 0.0);
-                    self.clarabel_ticks += usize::from(by_clarabel);
-                    return Ok(u);
+        let stages = [(0.0, true), (allowance, true), (allowance, false)];
+        let frictions = [self.settings.friction, 0.0];
+        let frictions = &frictions[..if self.settings.friction > 0.0 { 2 } else { 1 }];
+        for &friction in frictions {
+            // Bounded steps first; a contact that needs a larger push to resolve gets it
+            // unbounded.
+            for (epsilon, bounded) in stages {
+                let step = Step {
+                    friction,
+                    ..self.step()
+                };
+                match step.solve(epsilon, bounded) {
+                    Ok(Some((u, by_clarabel))) => {
+                        self.allowance_ticks += usize::from(epsilon > 0.0);
+                        self.clarabel_ticks += usize::from(by_clarabel);
+                        self.frictionless_ticks += usize::from(friction != self.settings.friction);
+                        return Ok(u);
+                    }
+                    Ok(None) => {}
+                    // A bounded attempt that does not converge falls back to the unbounded one.
+                    Err(_) if bounded => {}
+                    Err(error) => return Err(error),
                 }
-                Ok(None) => {}
-                // A bounded attempt that does not converge falls back to the unbounded one.
-                Err(_) if bounded => {}
-                Err(error) => return Err(error),
             }
         }
         Err(ArmError::Solver {
@@ -358,6 +392,10 @@ impl Arm for SimArm {
 
     fn is_stopped(&self) -> bool {
         self.stopped
+    }
+
+    fn accuracy(&self) -> Accuracy {
+        self.settings.accuracy()
     }
 }
 

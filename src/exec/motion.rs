@@ -1,0 +1,573 @@
+//! Running one `motion` primitive: its task frame and set-points ([`Plan`]), one hybrid command
+//! per control period, and everything that ends it — the task's guards, its `until`, its
+//! position set-points, the timeout, and the watches on what any arm measures ([`Watch`]):
+//!
+//! - a slide's contact *gives way* (a point it pressed on moves into the press): it has reached
+//!   the end of its support;
+//! - a turning press's contact is *lost* (the force along the press stays below its `release`
+//!   for a while);
+//! - a motion *stalls* (the object no longer follows the command): a turn that makes contact
+//!   has made it; anything else with a high force is jammed;
+//! - a motion towards a target state *overshoots* it (passes its declared pose by a margin).
+//!
+//! A motion that moves along the contacts of the state it starts from without pressing into
+//! them (a `make_contact` along a surface) keeps them with a light force instead of holding
+//! still across them, so that friction along the motion stays small.
+
+use std::collections::VecDeque;
+
+use super::bind::{Angular, BoundMotion, Cond, Linear, Sample};
+use super::execution::Interpreter;
+use super::load::ExecError;
+use super::report::TraceRow;
+use super::settings::ExecSettings;
+use crate::arm::{HybridCommand, Measurement, Setpoint};
+use crate::contact;
+use crate::dof::PointContact;
+use crate::geom::{na, Point, Pose, Vector};
+
+/// Why a primitive sequence stopped early: a guard, an `abort`, or the timeout. An interrupt is
+/// never absorbed by recovery: it fails the statement.
+#[derive(Debug, Clone)]
+pub(super) enum Interrupt {
+    Guard(usize),
+    Abort(String),
+    Timeout(f64),
+}
+
+/// A motion that stalled with a high contact force.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Jam {
+    /// N: the contact force when it stalled.
+    pub force: f64,
+    /// Where the object stalled.
+    pub pose: Pose,
+    /// mm (or rad) of the motion done when it stalled.
+    pub progress: f64,
+    /// The direction the motion was going (a unit vector; zero for a pure turn).
+    pub direction: Vector,
+}
+
+/// How a motion ended.
+#[derive(Debug, Clone)]
+pub(super) enum MotionEnd {
+    /// Its `until` held, its position set-points were reached, or a turn stalled against the
+    /// contact it was to make.
+    Done,
+    /// A slide's pressed contact gave way: it reached the end of its support.
+    GaveWay,
+    /// A turning press lost its contact (why, in words).
+    Lost(String),
+    /// It passed its target's declared pose (by how much, in words).
+    Overshot(String),
+    Jammed(Jam),
+    Interrupted(Interrupt),
+}
+
+/// What a motion knows of its statement.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Context {
+    /// The target state: its name, its declared pose, and whether it is singular (a
+    /// configuration a turn ends at, rather than a region it turns within).
+    pub target: Option<Target>,
+    /// The start state's contacts at its declared pose (environment frame), and that pose.
+    pub source: Option<(Vec<PointContact>, Pose)>,
+}
+
+/// A statement's target state, as its motions see it.
+#[derive(Debug, Clone)]
+pub(super) struct Target {
+    pub name: String,
+    pub pose: Pose,
+    pub singular: bool,
+    /// Whether it has contacts: a free target's declared position says nothing about where a
+    /// motion should end.
+    pub touching: bool,
+}
+
+/// A motion's task frame and set-points; position set-points as total travel.
+pub(super) struct Plan {
+    command: HybridCommand,
+    has_linear: bool,
+    has_angular: bool,
+    linear_speed: f64,
+    angular_speed: f64,
+    linear_total: Option<f64>,
+    angular_total: Option<f64>,
+    /// Where the task frame's origin starts; it moves with the translation.
+    base: Point,
+    linear_dir: Vector,
+    /// The unit axis of the rotation, if any.
+    angular_axis: Vector,
+}
+
+/// An orthonormal basis whose first column is `first` (and second `second`, made orthogonal).
+fn basis(first: Vector, second: Option<Vector>) -> na::Matrix3<f64> {
+    let x = first.normalize();
+    let y = second
+        .map(|s| s - x * x.dot(&s))
+        .and_then(|s| s.try_normalize(1e-9))
+        .unwrap_or_else(|| crate::geom::any_perpendicular(&x));
+    na::Matrix3::from_columns(&[x, y, x.cross(&y)])
+}
+
+impl Plan {
+    pub fn new(motion: &BoundMotion, start: &Pose) -> Plan {
+        let mut command = HybridCommand::hold();
+        command.precise = motion.precise;
+        let mut plan = Plan {
+            command,
+            has_linear: false,
+            has_angular: false,
+            linear_speed: 0.0,
+            angular_speed: 0.0,
+            linear_total: None,
+            angular_total: None,
+            base: Point::from(start.translation.vector),
+            linear_dir: Vector::zeros(),
+            angular_axis: Vector::zeros(),
+        };
+        let linear_dir = match motion.linear {
+            Some(Linear::Velocity { dir, speed }) => {
+                plan.linear_speed = speed;
+                Some(dir)
+            }
+            Some(Linear::Displace { by, speed }) if by.norm() > 1e-12 => {
+                plan.linear_speed = speed;
+                plan.linear_total = Some(by.norm());
+                Some(by.normalize())
+            }
+            _ => None,
+        };
+        match (linear_dir, motion.press) {
+            (Some(dir), press) => {
+                plan.has_linear = true;
+                plan.linear_dir = dir;
+                plan.command.linear_axes = basis(dir, press.map(|p| p.0));
+                if let Some((_, force)) = press {
+                    plan.command.linear[1] = Setpoint::Force(force);
+                }
+            }
+            (None, Some((dir, force))) => {
+                let turning = match motion.angular {
+                    Some(Angular::Velocity { axis, .. }) => Some(axis),
+                    Some(Angular::Turn { rotation, .. }) => rotation.try_normalize(1e-12),
+                    None => None,
+                };
+                // Turning while pressing: the translation across the press, in the plane of the
+                // turn, complies (0 N), so that the contacts, not the hand, decide where the
+                // turning object goes; along the axis it holds still.
+                let across = turning.map(|axis| axis.cross(&dir));
+                plan.command.linear_axes = basis(dir, across);
+                plan.command.linear[0] = Setpoint::Force(force);
+                if across.is_some_and(|a| a.norm() > 1e-9) {
+                    plan.command.linear[1] = Setpoint::Force(0.0);
+                }
+            }
+            (None, None) => {}
+        }
+        let angular = match motion.angular {
+            Some(Angular::Velocity {
+                axis,
+                centre,
+                speed,
+            }) => Some((axis, centre, speed, None)),
+            Some(Angular::Turn {
+                rotation,
+                centre,
+                speed,
+            }) if rotation.norm() > 1e-12 => {
+                Some((rotation.normalize(), centre, speed, Some(rotation.norm())))
+            }
+            _ => None,
+        };
+        if motion.compliance.rotation {
+            plan.command.angular = [Setpoint::Force(0.0); 3];
+        }
+        if motion.compliance.across && plan.has_linear && motion.press.is_some() {
+            plan.command.linear[2] = Setpoint::Force(0.0);
+        }
+        if let Some((axis, centre, speed, total)) = angular {
+            plan.has_angular = true;
+            plan.angular_axis = axis;
+            // A displacement moves the held object's origin; otherwise rotations are about
+            // the centre, which translates with the body.
+            if plan.linear_total.is_none() || total.is_none() {
+                plan.base = centre;
+            }
+            plan.command.angular_axes = basis(axis, None);
+            plan.angular_speed = speed;
+            plan.angular_total = total;
+        }
+        // Position set-points on both blocks finish together (a straight screw motion).
+        if let (Some(d), Some(a)) = (plan.linear_total, plan.angular_total) {
+            let duration = (d / plan.linear_speed).max(a / plan.angular_speed);
+            plan.linear_speed = d / duration;
+            plan.angular_speed = a / duration;
+        }
+        plan
+    }
+}
+
+/// One period's progress of the object against the command, for the stall watch.
+#[derive(Debug, Clone, Copy)]
+struct Progress {
+    time: f64,
+    pose: Pose,
+    /// Commanded travel so far (mm) and turn (rad).
+    travelled: f64,
+    turned: f64,
+}
+
+/// The watches of one motion on what the arm measures.
+struct Watch {
+    settings: ExecSettings,
+    /// The press direction (into the contacts) and the points pressed on (held frame).
+    press: Option<(Vector, Vec<Point>)>,
+    /// The press is a turning one (its contact must not be lost), not a slide's.
+    turning_press: bool,
+    /// The force along the press below which the contact counts as lost.
+    release: f64,
+    /// Since when the force along the press has been below `release`.
+    below_since: Option<f64>,
+    start: Pose,
+    /// The last `stall_window` of progress.
+    window: VecDeque<Progress>,
+    /// A turn ends when it stalls against the contact it makes.
+    turn_makes_contact: bool,
+    target: Option<Target>,
+}
+
+impl Watch {
+    fn new(
+        motion: &BoundMotion,
+        start: &Pose,
+        context: &Context,
+        settings: &ExecSettings,
+    ) -> Watch {
+        let velocity = matches!(motion.linear, Some(Linear::Velocity { .. }));
+        let rotating = matches!(motion.angular, Some(Angular::Velocity { .. }));
+        let awaited = motion
+            .until
+            .as_ref()
+            .map_or(Vec::new(), Cond::rising_force_thresholds);
+        let press = motion.press.map(|(dir, _)| {
+            // The points pressed on: the start state's contacts that the press pushes into, in
+            // the held frame; else the turn's centre or the origin.
+            let mut points: Vec<Point> = context
+                .source
+                .iter()
+                .flat_map(|(contacts, pose)| {
+                    contacts
+                        .iter()
+                        .filter(|c| c.normal.dot(&dir) < -1e-6)
+                        .map(|c| pose.inverse_transform_point(&c.point))
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            if points.is_empty() {
+                let centre = match motion.angular {
+                    Some(Angular::Velocity { centre, .. } | Angular::Turn { centre, .. }) => centre,
+                    None => Point::from(start.translation.vector),
+                };
+                points.push(start.inverse_transform_point(&centre));
+            }
+            (dir, points)
+        });
+        let release = motion
+            .until
+            .as_ref()
+            .and_then(|c| c.falling_force_thresholds().into_iter().reduce(f64::max))
+            .unwrap_or_else(|| {
+                motion
+                    .press
+                    .map_or(0.0, |(_, force)| force * settings.lost_contact_fraction)
+            });
+        Watch {
+            settings: *settings,
+            press,
+            turning_press: motion.press.is_some() && !velocity,
+            release,
+            below_since: None,
+            start: *start,
+            window: VecDeque::new(),
+            turn_makes_contact: rotating && motion.linear.is_none() && !awaited.is_empty(),
+            target: context.target.clone(),
+        }
+    }
+
+    /// The watches' verdict after `measurement`, `elapsed` into the motion.
+    fn update(
+        &mut self,
+        plan: &Plan,
+        measurement: &Measurement,
+        progress: Progress,
+    ) -> Option<MotionEnd> {
+        let pose = &measurement.pose;
+        if let Some((dir, points)) = &self.press {
+            if self.turning_press {
+                // A turning part rolls over its contacts, so its points pressed on move with
+                // the turn: only the force tells that the contact is gone.
+                let pushing = -measurement.wrench.force.dot(dir);
+                if pushing < self.release {
+                    let since = *self.below_since.get_or_insert(progress.time);
+                    if progress.time - since >= self.settings.lost_contact_time {
+                        return Some(MotionEnd::Lost(format!(
+                            "the force along the press stayed below {:.1} N for {:.1} s (it fell to {pushing:.2} N)",
+                            self.release, self.settings.lost_contact_time
+                        )));
+                    }
+                } else {
+                    self.below_since = None;
+                }
+            } else {
+                let sunk = points
+                    .iter()
+                    .map(|p| ((pose * p) - (self.start * p)).dot(dir))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if sunk > self.settings.give_way_distance {
+                    return Some(MotionEnd::GaveWay);
+                }
+            }
+        }
+        if let Some(end) = self.overshoot(plan, pose) {
+            return Some(end);
+        }
+        self.stall(plan, measurement, progress)
+    }
+
+    /// Whether a velocity motion has passed its target's declared pose by the margin. A turn
+    /// towards a singular target, or one that makes contact, ends where it reaches the
+    /// target's orientation: the singular state is a configuration, passed through there, and
+    /// a face turned onto a wall is flat on it there (through a compliant wrist the force
+    /// rises only slowly).
+    fn overshoot(&self, plan: &Plan, pose: &Pose) -> Option<MotionEnd> {
+        let target = self.target.as_ref().filter(|t| t.touching)?;
+        let name = &target.name;
+        if plan.has_linear && plan.linear_total.is_none() {
+            let past =
+                (pose.translation.vector - target.pose.translation.vector).dot(&plan.linear_dir);
+            if past > self.settings.overshoot_distance {
+                return Some(MotionEnd::Overshot(format!(
+                    "it went {past:.1} mm past `{name}`'s declared position"
+                )));
+            }
+        }
+        if plan.has_angular && plan.angular_total.is_none() {
+            let remaining = (target.pose.rotation * pose.rotation.inverse())
+                .scaled_axis()
+                .dot(&plan.angular_axis);
+            if (target.singular || self.turn_makes_contact) && !plan.has_linear && remaining <= 0.0
+            {
+                return Some(MotionEnd::Done);
+            }
+            if remaining < -self.settings.overshoot_angle {
+                return Some(MotionEnd::Overshot(format!(
+                    "it turned {:.1}° past `{name}`'s declared orientation",
+                    -remaining.to_degrees()
+                )));
+            }
+        }
+        None
+    }
+
+    /// Whether the object stopped following the command over the last window.
+    fn stall(
+        &mut self,
+        plan: &Plan,
+        measurement: &Measurement,
+        progress: Progress,
+    ) -> Option<MotionEnd> {
+        self.window.push_back(progress);
+        let then = *self.window.front()?;
+        if progress.time - then.time < self.settings.stall_window {
+            return None;
+        }
+        self.window.pop_front();
+        let settings = &self.settings;
+        // A component is held back when it followed little of what was asked over the window
+        // and has fallen behind the command by the lag; the motion stalls when one is.
+        let mut held_back = false;
+        if plan.has_linear {
+            let asked = progress.travelled - then.travelled;
+            let along = |pose: &Pose| pose.translation.vector.dot(&plan.linear_dir);
+            let moved = along(&progress.pose) - along(&then.pose);
+            let lag = progress.travelled - (along(&progress.pose) - along(&self.start));
+            held_back |=
+                asked > 1e-9 && moved < settings.stall_fraction * asked && lag > settings.stall_lag;
+        }
+        if plan.has_angular {
+            let asked = progress.turned - then.turned;
+            let about = |from: &Pose, to: &Pose| {
+                (to.rotation * from.rotation.inverse())
+                    .scaled_axis()
+                    .dot(&plan.angular_axis)
+            };
+            let turned = about(&then.pose, &progress.pose);
+            let lag = progress.turned - about(&self.start, &progress.pose);
+            held_back |= asked > 1e-12
+                && turned < settings.stall_fraction * asked
+                && lag > settings.stall_lag_angle;
+        }
+        if !held_back {
+            return None;
+        }
+        if self.turn_makes_contact {
+            return Some(MotionEnd::Done);
+        }
+        let force = measurement.wrench.force.norm();
+        (force > self.settings.jam_force).then(|| {
+            MotionEnd::Jammed(Jam {
+                force,
+                pose: measurement.pose,
+                progress: progress.travelled.max(progress.turned),
+                direction: plan.linear_dir,
+            })
+        })
+    }
+}
+
+impl Interpreter<'_> {
+    /// Runs one motion to its end.
+    pub(super) fn motion(
+        &mut self,
+        motion: &BoundMotion,
+        context: &Context,
+    ) -> Result<MotionEnd, ExecError> {
+        let start = self.arm.measure()?;
+        let dt = self.arm.period();
+        let motion = self.keeping_contacts(motion, context);
+        let plan = Plan::new(&motion, &start.pose);
+        // A motion with nothing to do (a zero turn) is done at once.
+        if !plan.has_linear && !plan.has_angular && motion.press.is_none() && motion.until.is_none()
+        {
+            return Ok(MotionEnd::Done);
+        }
+        let mut watch = Watch::new(&motion, &start.pose, context, &self.settings);
+        let needs_contacts = motion.until.as_ref().is_some_and(Cond::needs_contacts)
+            || self.guards.iter().any(|g| g.condition.needs_contacts());
+        let mut previous = start.pose;
+        let mut distance = 0.0;
+        let mut angle = 0.0;
+        let mut travelled = 0.0;
+        let mut turned = 0.0;
+        let mut elapsed = 0.0;
+        loop {
+            if elapsed > self.settings.motion_timeout {
+                return Ok(MotionEnd::Interrupted(Interrupt::Timeout(
+                    self.settings.motion_timeout,
+                )));
+            }
+            let linear_speed = plan.linear_total.map_or(plan.linear_speed, |total| {
+                plan.linear_speed.min((total - travelled).max(0.0) / dt)
+            });
+            let angular_speed = plan.angular_total.map_or(plan.angular_speed, |total| {
+                plan.angular_speed.min((total - turned).max(0.0) / dt)
+            });
+            travelled += linear_speed * dt;
+            turned += angular_speed * dt;
+            let mut command = plan.command;
+            command.origin = plan.base + plan.linear_dir * (travelled - linear_speed * dt);
+            if plan.has_linear {
+                command.linear[0] = Setpoint::Velocity(linear_speed);
+            }
+            if plan.has_angular {
+                command.angular[0] = Setpoint::Velocity(angular_speed);
+            }
+            let measurement = self.arm.command(&command)?;
+            elapsed += dt;
+            distance += (measurement.pose.translation.vector - previous.translation.vector).norm();
+            angle += (measurement.pose.rotation * previous.rotation.inverse()).angle();
+            previous = measurement.pose;
+            // Contacts are counted from the pose only when a condition or the trace needs them
+            // and the arm does not report them.
+            let counted =
+                if measurement.contacts.is_none() && (needs_contacts || self.options.trace) {
+                    Some(self.detect_at(&measurement.pose).contacts.len())
+                } else {
+                    None
+                };
+            let contacts = measurement.contacts.or(counted).unwrap_or(0);
+            self.max_force = self.max_force.max(measurement.wrench.force.norm());
+            if self.options.trace {
+                self.trace
+                    .push(TraceRow::new(&measurement, self.statement, contacts));
+            }
+            let sample = Sample {
+                force: measurement.wrench.force,
+                torque: measurement.wrench.torque,
+                contacts,
+                distance,
+                angle,
+                time: elapsed,
+            };
+            // Every guard that holds interrupts; whether its recovery block may run is the
+            // policy's decision (not while a recovery runs).
+            if let Some(g) = self.guards.iter().position(|g| g.condition.holds(&sample)) {
+                return Ok(MotionEnd::Interrupted(Interrupt::Guard(g)));
+            }
+            if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
+                return Ok(MotionEnd::Done);
+            }
+            let progress = Progress {
+                time: elapsed,
+                pose: measurement.pose,
+                travelled,
+                turned,
+            };
+            if let Some(end) = watch.update(&plan, &measurement, progress) {
+                return Ok(end);
+            }
+            let linear_done = plan
+                .linear_total
+                .is_none_or(|total| travelled >= total - 1e-12);
+            let angular_done = plan
+                .angular_total
+                .is_none_or(|total| turned >= total - 1e-12);
+            let positional = plan.linear_total.is_some() || plan.angular_total.is_some();
+            if positional && linear_done && angular_done {
+                return Ok(MotionEnd::Done);
+            }
+        }
+    }
+
+    /// `motion`, with a light press into the start state's contacts when it translates along
+    /// them without pressing or turning (a `make_contact` along a surface).
+    fn keeping_contacts(&self, motion: &BoundMotion, context: &Context) -> BoundMotion {
+        let mut kept = motion.clone();
+        let Some(Linear::Velocity { dir, .. }) = motion.linear else {
+            return kept;
+        };
+        if self.settings.keep_force <= 0.0 || motion.press.is_some() || motion.angular.is_some() {
+            return kept;
+        }
+        let Some((contacts, _)) = &context.source else {
+            return kept;
+        };
+        // Only contacts the motion keeps (tangent to it), pressed into along their normals.
+        let into: Vector = contacts
+            .iter()
+            .filter(|c| c.normal.dot(&dir).abs() < 1e-3)
+            .map(|c| -c.normal.into_inner())
+            .sum();
+        let across = into - dir * dir.dot(&into);
+        if let Some(press) = across.try_normalize(1e-6) {
+            kept.press = Some((press, self.settings.keep_force));
+            // Only the press holds the part across: the preloads earlier statements left on
+            // the contacts it keeps are let go.
+            kept.compliance.across = true;
+        }
+        kept
+    }
+
+    /// The contacts at `pose` (contact detection only: no correction, no indices).
+    pub(super) fn detect_at(&self, pose: &Pose) -> contact::ContactSet {
+        let geometry = &self.program.geometry;
+        contact::detect(
+            &geometry.held,
+            &geometry.environment,
+            pose,
+            geometry.analyzer.settings(),
+        )
+    }
+}
