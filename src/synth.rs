@@ -353,7 +353,8 @@ impl Synthetic {
     }
 }
 
-fn obj(mesh: &TriangleMesh, name: &str) -> String {
+/// `mesh` as the text of an OBJ file (millimetres), its object called `name`.
+pub fn obj(mesh: &TriangleMesh, name: &str) -> String {
     let mut text = format!("# {name}: written by apo (millimetres)\no {name}\n");
     for v in &mesh.vertices {
         let _ = writeln!(text, "v {} {} {}", v.x, v.y, v.z);

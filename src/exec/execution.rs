@@ -184,7 +184,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
         statement: &Statement,
         index: usize,
         on_error: &mut Option<Vec<Statement>>,
-        trace: bool,
+        in_task: bool,
     ) -> Result<(StatementReport, Option<Problem>), ExecError> {
         let mut interpreter = Interpreter {
             program: self.program.borrow_mut(),
@@ -192,7 +192,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             skills: Skills::new(self.skills.iter()),
             guards: std::mem::take(&mut self.guards),
             options: RunOptions {
-                trace: self.options.trace && trace,
+                trace: self.options.trace && in_task,
                 ..self.options.clone()
             },
             settings: self.settings,
@@ -201,6 +201,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             trace: std::mem::take(&mut self.trace),
             target: None,
             current: std::mem::take(&mut self.current),
+            anchored: in_task,
         };
         let result = (|| {
             let began = interpreter.arm.measure()?.time;
@@ -320,4 +321,7 @@ pub(super) struct Interpreter<'a> {
     pub target: Option<String>,
     /// The last state reached (the task's `from` at first): a precise move starts from its pose.
     pub current: String,
+    /// Position set-points start from the declared pose of `current` (a task's statements),
+    /// rather than from where the arm is (a recovery block's, a statement typed in the REPL).
+    pub anchored: bool,
 }

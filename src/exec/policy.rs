@@ -349,12 +349,15 @@ impl Interpreter<'_> {
     }
 
     /// `motion` with its position set-points measured from the declared pose of the state the
-    /// statement starts from: a `move by` or a `turn` ends where the program puts it, whatever
-    /// compliance, friction or a misplaced start did on the way, and a retried one goes to the
-    /// same place.
+    /// statement starts from (in a task, not a recovery block): a `move by` or a `turn` ends
+    /// where the program puts it, whatever compliance, friction or a misplaced start did on the
+    /// way, and a retried one goes to the same place.
     fn anchored(&mut self, motion: &BoundMotion) -> Result<BoundMotion, ExecError> {
         let positional = matches!(motion.linear, Some(Linear::Displace { .. }))
             || matches!(motion.angular, Some(Angular::Turn { .. }));
+        if !self.anchored {
+            return Ok(motion.clone());
+        }
         let Some(anchor) = self.program.states.get(&self.current).map(|s| s.pose) else {
             return Ok(motion.clone());
         };
@@ -387,21 +390,22 @@ impl Interpreter<'_> {
         Ok(moved)
     }
 
-    /// Runs a recovery block; `Some` is the failure.
+    /// Runs a recovery block (from wherever the arm is: its position set-points are relative);
+    /// `Some` is the failure.
     fn run_block(&mut self, block: &[Statement]) -> Result<Option<Problem>, ExecError> {
+        let anchored = std::mem::replace(&mut self.anchored, false);
+        let mut failure = None;
         for statement in block {
             match self.attempt(statement)? {
                 Attempt::Done => {}
                 other => {
-                    return Ok(Some(self.attempt_problem(
-                        other,
-                        statement,
-                        "in a recovery block",
-                    )))
+                    failure = Some(self.attempt_problem(other, statement, "in a recovery block"));
+                    break;
                 }
             }
         }
-        Ok(None)
+        self.anchored = anchored;
+        Ok(failure)
     }
 
     /// When the reached contacts all lie on the target's planes but one is missing (a part that

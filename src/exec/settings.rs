@@ -91,11 +91,11 @@ impl Default for ExecSettings {
             max_state_tolerance: 0.5,
             plane_angle: 0.05,
             singular_angle: 10f64.to_radians(),
-            singular_distance: 5.0,
+            singular_distance: 10.0,
             keep_force: 1.0,
             give_way_distance: 0.5,
             lost_contact_fraction: 0.3,
-            lost_contact_time: 0.2,
+            lost_contact_time: 0.1,
             stall_window: 0.2,
             stall_fraction: 0.2,
             stall_lag: 2.0,
@@ -114,8 +114,8 @@ impl Default for ExecSettings {
             unload_force: 0.1,
             align_lift: 1.0,
             align_steps: 4,
-            align_speed: 2.0,
-            align_rate: 2f64.to_radians(),
+            align_speed: 5.0,
+            align_rate: 5f64.to_radians(),
         }
     }
 }

@@ -13,11 +13,10 @@
 //! A singular expected state (a configuration, not a region) is reached when the reached state
 //! is singular, its planes are all the expected state's, and the part is within the singular
 //! angle of the declared orientation. It is *passed through* when the part has left the state it
-//! came from, is within the singular angle of the declared orientation, and every plane it
-//! touches is one of the singular state's (whose alternatives include the planes of the states
-//! on either side of it), or it touches nothing within the singular distance of the declared
-//! position: a slide that ends a little past the corner it was to reach, or that let go there,
-//! has still reached it.
+//! came from, is within the singular distance and angle of the declared pose, and every plane
+//! it touches is one of the singular state's (whose alternatives include the planes of the
+//! states on either side of it), or it touches nothing: a slide that ends a little past the
+//! corner it was to reach, or that let go there, has still reached it.
 //!
 //! Planes rather than feature pairs make the comparison tolerant to the variants of one face
 //! contact: an edge lying on a face gives two VF contacts, or a VF and an EE when the edge
@@ -221,9 +220,9 @@ impl StateSignature {
     }
 
     /// Whether `self` (reached, coming from `source`) has passed through the singular state
-    /// `singular`: it left `source`, turned no further than the singular angle from the
-    /// declared configuration, and touches only planes of `singular` — or touches nothing
-    /// within the singular distance of it (a slide whose support ended has let go there).
+    /// `singular`: it left `source`, is within the singular distance and angle of the declared
+    /// configuration, and touches only planes of `singular`, or nothing (a slide whose support
+    /// ended has let go there).
     pub fn passed_through(
         &self,
         singular: &StateSignature,
@@ -234,7 +233,7 @@ impl StateSignature {
             (self.observed.translation.vector - singular.observed.translation.vector).norm();
         singular.is_singular()
             && !self.matches(source, comparison)
-            && (!self.contacts.contacts.is_empty() || moved <= comparison.singular_distance)
+            && moved <= comparison.singular_distance
             && self.near_singular(singular, comparison)
     }
 
