@@ -164,6 +164,14 @@ pub struct BoundMotion {
     pub compliance: Compliance,
 }
 
+impl BoundMotion {
+    /// Whether it has a position set-point (a displacement or a turn).
+    pub fn is_positional(&self) -> bool {
+        matches!(self.linear, Some(Linear::Displace { .. }))
+            || matches!(self.angular, Some(Angular::Turn { .. }))
+    }
+}
+
 /// Axes the interpreter makes force-controlled at zero, so that the contacts decide there.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Compliance {

@@ -264,7 +264,14 @@ impl Interpreter<'_> {
                     return Ok(Attempt::Interrupted(Interrupt::Abort(message.clone())))
                 }
                 Primitive::Motion(motion) => {
-                    let motion = self.anchored(motion)?;
+                    if motion.is_positional() {
+                        match self.come_to_rest()? {
+                            MotionEnd::Interrupted(i) => return Ok(Attempt::Interrupted(i)),
+                            MotionEnd::Jammed(jam) => return Ok(Attempt::Jammed(jam)),
+                            _ => {}
+                        }
+                    }
+                    let motion = self.with_goals(motion)?;
                     match self.motion(&motion, &context)? {
                         MotionEnd::Done | MotionEnd::GaveWay => {}
                         MotionEnd::Lost(text) => {
@@ -348,46 +355,103 @@ impl Interpreter<'_> {
         }
     }
 
-    /// `motion` with its position set-points measured from the declared pose of the state the
-    /// statement starts from (in a task, not a recovery block): a `move by` or a `turn` ends
-    /// where the program puts it, whatever compliance, friction or a misplaced start did on the
-    /// way, and a retried one goes to the same place.
-    fn anchored(&mut self, motion: &BoundMotion) -> Result<BoundMotion, ExecError> {
-        let positional = matches!(motion.linear, Some(Linear::Displace { .. }))
-            || matches!(motion.angular, Some(Angular::Turn { .. }));
-        if !self.anchored {
-            return Ok(motion.clone());
-        }
-        let Some(anchor) = self.program.states.get(&self.current).map(|s| s.pose) else {
-            return Ok(motion.clone());
+    /// `motion` with its position set-points turned into the displacement and turn of the held
+    /// object's origin that reach their goal. A displacement `by` with a turn `R` about `c` takes
+    /// a pose `x` to `c + R (x − c) + by` (a turn about `c`, then the displacement), and the goal
+    /// is measured from the declared pose of the state the statement starts from (in a task; in
+    /// a recovery block from where the arm is): a `move` ends where the program puts it,
+    /// whatever compliance, friction or a misplaced start did on the way, and a retried one goes
+    /// to the same place.
+    fn with_goals(&mut self, motion: &BoundMotion) -> Result<BoundMotion, ExecError> {
+        let displace = match motion.linear {
+            Some(Linear::Displace { by, speed }) => Some((by, speed)),
+            _ => None,
         };
-        if !positional {
+        let turn = match motion.angular {
+            Some(Angular::Turn {
+                rotation,
+                centre,
+                speed,
+            }) => Some((rotation, centre, speed)),
+            _ => None,
+        };
+        if displace.is_none() && turn.is_none() {
             return Ok(motion.clone());
         }
         let now = self.arm.measure()?.pose;
+        let declared = self.program.states.get(&self.current).map(|s| s.pose);
+        let anchor = declared.filter(|_| self.anchored).unwrap_or(now);
+        let rotation = turn.map_or(na::UnitQuaternion::identity(), |(r, _, _)| {
+            na::UnitQuaternion::from_scaled_axis(r)
+        });
+        let goal_rotation = rotation * anchor.rotation;
         let mut moved = motion.clone();
-        if let Some(Linear::Displace { by, speed }) = motion.linear {
-            let goal = anchor.translation.vector + by;
-            moved.linear = Some(Linear::Displace {
-                by: goal - now.translation.vector,
-                speed,
-            });
-        }
-        if let Some(Angular::Turn {
-            rotation,
-            centre,
-            speed,
-        }) = motion.angular
-        {
-            let goal = na::UnitQuaternion::from_scaled_axis(rotation) * anchor.rotation;
-            moved.angular = Some(Angular::Turn {
-                rotation: (goal * now.rotation.inverse()).scaled_axis(),
-                // The body point that is at the centre when the part is at the anchor.
-                centre: now * anchor.inverse_transform_point(&centre),
-                speed,
-            });
+        match (displace, turn) {
+            (Some((by, speed)), turn) => {
+                let origin = anchor.translation.vector;
+                let turned = turn.map_or(origin, |(_, centre, _)| {
+                    centre.coords + rotation * (origin - centre.coords)
+                });
+                moved.linear = Some(Linear::Displace {
+                    by: turned + by - now.translation.vector,
+                    speed,
+                });
+                // With a displacement the origin carries the turn.
+                if let Some((_, _, angular_speed)) = turn {
+                    moved.angular = Some(Angular::Turn {
+                        rotation: (goal_rotation * now.rotation.inverse()).scaled_axis(),
+                        centre: Point::from(now.translation.vector),
+                        speed: angular_speed,
+                    });
+                }
+            }
+            (None, Some((_, centre, speed))) => {
+                moved.angular = Some(Angular::Turn {
+                    rotation: (goal_rotation * now.rotation.inverse()).scaled_axis(),
+                    // The body point that is at the centre when the part is at the anchor.
+                    centre: now * anchor.inverse_transform_point(&centre),
+                    speed,
+                });
+            }
+            (None, None) => {}
         }
         Ok(moved)
+    }
+
+    /// Holds still until the part does (its pose changes by less than the rest distance over the
+    /// rest window, at most the rest limit): a position set-point starts from rest, since a
+    /// part still springing back towards the hand (after it lost a contact) would carry that
+    /// lag into the displacement.
+    fn come_to_rest(&mut self) -> Result<MotionEnd, ExecError> {
+        let settings = self.settings;
+        let hold = BoundMotion {
+            linear: None,
+            press: None,
+            angular: None,
+            until: Some(Cond::Compare(
+                super::bind::Measure::Time,
+                CompareOp::GreaterEqual,
+                settings.rest_window,
+            )),
+            precise: false,
+            compliance: Compliance::default(),
+        };
+        let mut waited = 0.0;
+        while waited < settings.rest_limit {
+            let before = self.arm.measure()?.pose;
+            match self.motion(&hold, &Context::default())? {
+                MotionEnd::Done => {}
+                other => return Ok(other),
+            }
+            waited += settings.rest_window;
+            let after = self.arm.measure()?.pose;
+            let moved = (after.translation.vector - before.translation.vector).norm();
+            let turned = (after.rotation * before.rotation.inverse()).angle();
+            if moved <= settings.rest_distance && turned <= settings.rest_distance / 50.0 {
+                break;
+            }
+        }
+        Ok(MotionEnd::Done)
     }
 
     /// Runs a recovery block (from wherever the arm is: its position set-points are relative);

@@ -58,6 +58,12 @@ pub struct ExecSettings {
     pub overshoot_distance: f64,
     pub overshoot_angle: f64,
 
+    /// A position set-point starts from rest: the arm holds still, `rest_window` at a time and at
+    /// most `rest_limit`, until the part moves less than `rest_distance` in a window.
+    pub rest_window: f64,
+    pub rest_limit: f64,
+    pub rest_distance: f64,
+
     /// Settling a part that landed short of its target (a corner where the target has an
     /// edge): pressed along the statement's direction with the statement's own threshold and
     /// turned onto the target's declared orientation about its contacts; when it is within
@@ -105,6 +111,9 @@ impl Default for ExecSettings {
             back_off_distance: 2.0,
             overshoot_distance: 10.0,
             overshoot_angle: 5f64.to_radians(),
+            rest_window: 0.01,
+            rest_limit: 0.3,
+            rest_distance: 0.005,
             settle_time: 1.0,
             settle_turn: 0.1f64.to_radians(),
             separation_speed: 2.0,
