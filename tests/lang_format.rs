@@ -2,6 +2,7 @@
 //! and formatting is idempotent. Property test over generated programs, plus fixed examples.
 
 use apo::lang::ast::*;
+use apo::lang::spans::without_spans;
 use apo::lang::units::Unit;
 use apo::lang::{format_program, format_source, parse, SourceFile};
 use proptest::prelude::*;
@@ -526,7 +527,7 @@ proptest! {
         let text = format_program(&program);
         if std::env::var("SHOW_GENERATED").is_ok() { eprintln!("-----\n{text}"); }
         let parsed = reparse(&text);
-        prop_assert_eq!(&parsed, &program, "text:\n{}", text);
+        prop_assert_eq!(without_spans(&parsed), without_spans(&program), "text:\n{}", text);
         // And formatting is idempotent.
         prop_assert_eq!(format_program(&parsed), text);
     }

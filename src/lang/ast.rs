@@ -1,24 +1,16 @@
 //! The typed syntax tree of a skill program, with byte spans into the source text.
 //!
 //! Comments and blank lines are part of the tree (as [`Trivia`] before a line and a trailing
-//! comment after it) so that the formatter keeps them. Spans always compare equal, so `==` on
-//! two trees compares structure and text only: `parse(format(tree)) == tree`.
+//! comment after it) so that the formatter keeps them. Spans compare like any other field;
+//! [`super::spans::without_spans`] removes them to compare trees by structure and text.
 
 use super::units::Unit;
 
 /// A byte range `start..end` in the source text.
-///
-/// Every `Span` equals every other: tree equality is structural (see the module docs).
-#[derive(Debug, Clone, Copy, Default, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 pub struct Span {
     pub start: usize,
     pub end: usize,
-}
-
-impl PartialEq for Span {
-    fn eq(&self, _other: &Span) -> bool {
-        true
-    }
 }
 
 impl Span {

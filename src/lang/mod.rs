@@ -6,6 +6,7 @@ pub mod ast;
 pub mod diagnostic;
 pub mod format;
 mod parser;
+pub mod spans;
 pub mod suggest;
 pub mod units;
 
