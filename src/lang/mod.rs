@@ -5,6 +5,7 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod format;
+pub mod keywords;
 mod parser;
 pub mod spans;
 pub mod suggest;

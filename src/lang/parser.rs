@@ -4,8 +4,11 @@
 use pest::iterators::Pair;
 use pest::Parser as _;
 
+use std::sync::OnceLock;
+
 use super::ast::*;
 use super::diagnostic::{codes, Problem, SourceFile};
+use super::keywords::{self, Keyword};
 use super::suggest::did_you_mean;
 use super::units::Unit;
 
@@ -125,7 +128,7 @@ fn describe(rule: &Rule) -> Option<&'static str> {
         Rule::task_item | Rule::guard | Rule::on_error => "a statement",
         Rule::stmt_item | Rule::call_stmt | Rule::motion_stmt | Rule::abort_stmt => "a statement",
         Rule::named_arg | Rule::flag => "an argument",
-        Rule::until_clause | Rule::kw_until => "`until`",
+        Rule::until_clause => "`until`",
         Rule::condition | Rule::cond_and | Rule::cond_not | Rule::comparison | Rule::cond_name => {
             "a condition"
         }
@@ -133,36 +136,24 @@ fn describe(rule: &Rule) -> Option<&'static str> {
             "a measure (force, torque, contacts, distance, angle, time)"
         }
         Rule::cmp_op => "a comparison (`<`, `<=`, `>`, `>=`, `==`, `!=`)",
-        Rule::kw_or => "`or`",
-        Rule::kw_and => "`and`",
         Rule::predicate | Rule::pred_and | Rule::pred_not | Rule::pred_call | Rule::pred_ref => {
             "a predicate"
         }
         Rule::contract_item | Rule::contract => "`requires` or `ensures`",
         Rule::param_list | Rule::param => "a parameter `name: type`",
         Rule::default => "a default value",
-        Rule::rot_part | Rule::kw_rot => "`rot [rx, ry, rz] deg`",
-        Rule::expect_part | Rule::kw_expect => "`expect t(m,d,c) r(m,d,c)`",
+        Rule::rot_part => "`rot [rx, ry, rz] deg`",
+        Rule::expect_part => "`expect t(m,d,c) r(m,d,c)`",
         Rule::restricted_pair => "`restricted(t,r)`",
         Rule::singular_pair => "`singular(t,r)`",
         Rule::c_translate | Rule::c_rotate | Rule::c_press | Rule::c_displace | Rule::c_turn => {
             "a motion component (translate, rotate, press, displace, turn)"
         }
-        Rule::precise_clause | Rule::kw_precise => "`precise`",
-        Rule::kw_help => "`help \"…\"`",
-        Rule::kw_at => "`at`",
-        Rule::kw_with => "`with`",
-        Rule::kw_about => "`about`",
-        Rule::kw_in => "`in`",
-        Rule::kw_from => "`from`",
-        Rule::kw_pose => "`pose`",
-        Rule::kw_error => "`error`",
-        Rule::kw_abort => "`abort`",
-        Rule::kw_recover => "`recover`",
+        Rule::precise_clause => "`precise`",
         Rule::guard_abort | Rule::guard_recover => "`abort \"…\"` or `recover {`",
         Rule::header_comment | Rule::open_comment => "a comment",
         Rule::skill_header => "a new line",
-        _ => return None,
+        _ => return keyword_of(*rule).map(|keyword| keyword.expected),
     })
 }
 
@@ -195,15 +186,12 @@ fn syntax_help(line: &str, at_end: bool) -> String {
                      until CONDITION`"
             .into(),
         "on" => "an error handler is written `on error {` with `}` on its own line".into(),
-        _ if top_level => {
-            let keywords = ["scene", "hold", "state", "skill", "task"];
-            match did_you_mean(first, keywords) {
-                Some(close) => format!("did you mean `{close}`?"),
-                None => "a program's lines are `scene`, `hold`, `state`, `skill` and `task` \
+        _ if top_level => match did_you_mean(first, keywords::declarations()) {
+            Some(close) => format!("did you mean `{close}`?"),
+            None => "a program's lines are `scene`, `hold`, `state`, `skill` and `task` \
                          declarations and comments"
-                    .into(),
-            }
-        }
+                .into(),
+        },
         _ => "a statement is written `SKILL name value … [flag] [until CONDITION] [-> STATE]`, \
               e.g. `make_contact dir [0, 0, -1] speed 10 mm/s -> s1`; see docs/language.md"
             .into(),
@@ -280,51 +268,27 @@ fn span_of(pair: &Pair<Rule>) -> Span {
     Span::new(span.start(), span.end())
 }
 
+/// The keyword a grammar rule matches: the rules `kw_WORD` match the word `WORD` of
+/// [`keywords::KEYWORDS`] (the parser's tests hold the grammar to the table).
+fn keyword_of(rule: Rule) -> Option<&'static Keyword> {
+    static BY_RULE: OnceLock<Vec<Option<&'static Keyword>>> = OnceLock::new();
+    let table = BY_RULE.get_or_init(|| {
+        let size = Rule::all_rules()
+            .iter()
+            .map(|rule| *rule as usize + 1)
+            .max();
+        let mut table = vec![None; size.unwrap_or(0)];
+        for rule in Rule::all_rules() {
+            let name = format!("{rule:?}");
+            table[*rule as usize] = name.strip_prefix("kw_").and_then(keywords::lookup);
+        }
+        table
+    });
+    table.get(rule as usize).copied().flatten()
+}
+
 fn is_keyword(rule: Rule) -> bool {
-    matches!(
-        rule,
-        Rule::kw_scene
-            | Rule::kw_hold
-            | Rule::kw_in
-            | Rule::kw_state
-            | Rule::kw_pose
-            | Rule::kw_rot
-            | Rule::kw_expect
-            | Rule::kw_task
-            | Rule::kw_from
-            | Rule::kw_skill
-            | Rule::kw_requires
-            | Rule::kw_ensures
-            | Rule::kw_help
-            | Rule::kw_guard
-            | Rule::kw_abort
-            | Rule::kw_recover
-            | Rule::kw_on
-            | Rule::kw_error
-            | Rule::kw_motion
-            | Rule::kw_until
-            | Rule::kw_and
-            | Rule::kw_or
-            | Rule::kw_not
-            | Rule::kw_precise
-            | Rule::kw_if
-            | Rule::kw_translate
-            | Rule::kw_rotate
-            | Rule::kw_press
-            | Rule::kw_displace
-            | Rule::kw_turn
-            | Rule::kw_at
-            | Rule::kw_with
-            | Rule::kw_about
-            | Rule::kw_along
-            | Rule::kw_t
-            | Rule::kw_r
-            | Rule::kw_restricted
-            | Rule::kw_singular
-            | Rule::kw_transition
-            | Rule::kw_force
-            | Rule::kw_torque
-    )
+    keyword_of(rule).is_some()
 }
 
 /// The non-keyword children of a pair.
@@ -1187,6 +1151,50 @@ mod tests {
         assert_eq!(expect.translation, [2, 1, 0]);
         assert_eq!(expect.restricted, Some([1, 1]));
         assert_eq!(expect.singular, None);
+    }
+
+    /// The grammar's keyword rules are the table's: each `kw_WORD` rule matches its word, every
+    /// keyword of the table has its rule, and `ident` refuses exactly the reserved words.
+    #[test]
+    fn the_grammar_agrees_with_the_keyword_table() {
+        let rules: Vec<Rule> = Rule::all_rules()
+            .iter()
+            .copied()
+            .filter(|rule| format!("{rule:?}").starts_with("kw_"))
+            .collect();
+        for rule in &rules {
+            let keyword = keyword_of(*rule)
+                .unwrap_or_else(|| panic!("{rule:?} matches no keyword of the table"));
+            assert!(
+                SkillGrammar::parse(*rule, keyword.word).is_ok(),
+                "{rule:?} does not match `{}`",
+                keyword.word
+            );
+        }
+        let measures = ["contacts", "distance", "angle", "time"];
+        for keyword in keywords::KEYWORDS {
+            let has_rule = rules.iter().any(|rule| keyword_of(*rule) == Some(keyword));
+            assert!(
+                has_rule || measures.contains(&keyword.word),
+                "no rule `kw_{}`",
+                keyword.word
+            );
+            let as_name = SkillGrammar::parse(Rule::ident, keyword.word)
+                .is_ok_and(|mut pairs| pairs.next().is_some_and(|p| p.as_str() == keyword.word));
+            assert_eq!(
+                !as_name, keyword.reserved,
+                "`{}` reserved in the table: {}, in the grammar: {}",
+                keyword.word, keyword.reserved, !as_name
+            );
+        }
+        for (rule, word) in [
+            (Rule::m_contacts, "contacts"),
+            (Rule::m_distance, "distance"),
+            (Rule::m_angle, "angle"),
+            (Rule::m_time, "time"),
+        ] {
+            assert!(SkillGrammar::parse(rule, word).is_ok());
+        }
     }
 
     #[test]

@@ -2,33 +2,18 @@
 //! parameter names, and state names, chosen by where the cursor is.
 
 use super::commands::COMMANDS;
+use crate::lang::keywords::{self, Place};
 
 /// The language's keywords that can appear in a statement typed at the prompt.
-pub const KEYWORDS: &[&str] = &[
-    "motion",
-    "translate",
-    "rotate",
-    "press",
-    "displace",
-    "turn",
-    "at",
-    "with",
-    "about",
-    "along",
-    "until",
-    "precise",
-    "if",
-    "abort",
-    "and",
-    "or",
-    "not",
-    "force",
-    "torque",
-    "contacts",
-    "distance",
-    "angle",
-    "time",
-];
+fn statement_keywords() -> impl Iterator<Item = &'static str> {
+    keywords::words_in(&[
+        Place::Statement,
+        Place::StatementPart,
+        Place::Measure,
+        Place::Operator,
+    ])
+    .filter(|word| !matches!(*word, "guard" | "on" | "error" | "recover"))
+}
 
 /// The names the loaded program offers.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -70,12 +55,10 @@ pub fn complete(line: &str, pos: usize, vocabulary: &Vocabulary) -> (usize, Vec<
     } else if first == Some("load") {
         Vec::new()
     } else {
-        KEYWORDS
-            .iter()
-            .copied()
-            .chain(vocabulary.parameters.iter().map(String::as_str))
-            .chain(states)
-            .collect()
+        let mut candidates: Vec<&str> = statement_keywords().collect();
+        candidates.extend(vocabulary.parameters.iter().map(String::as_str));
+        candidates.extend(states);
+        candidates
     };
     let mut matching: Vec<String> = candidates
         .into_iter()

@@ -1,0 +1,146 @@
+//! The language's keywords, in one table: what the grammar's keyword rules match (a unit test
+//! of the parser holds `grammar/skill.pest` to this table), which of them cannot be names,
+//! how a syntax error names each when it is expected, and where completion offers it.
+
+/// Where a keyword stands, for completion and documentation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// Starts a top-level declaration (`scene`, `state`, …).
+    Declaration,
+    /// Inside a declaration's line (`in`, `pose`, `rot`, `expect`, the index names).
+    DeclarationPart,
+    /// Between a skill's header and its body (`requires`, `ensures`, `help`).
+    Contract,
+    /// Starts a line of a task or a block (`guard`, `on`, `motion`, `abort`).
+    Statement,
+    /// Inside a statement (`until`, `precise`, motion components, …).
+    StatementPart,
+    /// A measure of a condition (`force`, `contacts`, …).
+    Measure,
+    /// Combines conditions or predicates (`and`, `or`, `not`).
+    Operator,
+}
+
+/// One keyword.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Keyword {
+    pub word: &'static str,
+    pub place: Place,
+    /// Whether the word can never be a name (the grammar's `reserved` rule).
+    pub reserved: bool,
+    /// How a syntax error that expects this keyword names it.
+    pub expected: &'static str,
+}
+
+const fn keyword(
+    word: &'static str,
+    place: Place,
+    reserved: bool,
+    expected: &'static str,
+) -> Keyword {
+    Keyword {
+        word,
+        place,
+        reserved,
+        expected,
+    }
+}
+
+use Place::*;
+
+/// Every keyword of the language.
+pub const KEYWORDS: &[Keyword] = &[
+    keyword("scene", Declaration, true, "`scene`"),
+    keyword("hold", Declaration, true, "`hold`"),
+    keyword("state", Declaration, true, "`state`"),
+    keyword("skill", Declaration, true, "`skill`"),
+    keyword("task", Declaration, true, "`task`"),
+    keyword("in", DeclarationPart, true, "`in`"),
+    keyword("pose", DeclarationPart, true, "`pose`"),
+    keyword("rot", DeclarationPart, true, "`rot [rx, ry, rz] deg`"),
+    keyword(
+        "expect",
+        DeclarationPart,
+        true,
+        "`expect t(m,d,c) r(m,d,c)`",
+    ),
+    keyword("from", DeclarationPart, true, "`from`"),
+    keyword("t", DeclarationPart, false, "`t`"),
+    keyword("r", DeclarationPart, false, "`r`"),
+    keyword("restricted", DeclarationPart, false, "`restricted`"),
+    keyword("singular", DeclarationPart, false, "`singular`"),
+    keyword("requires", Contract, true, "`requires`"),
+    keyword("ensures", Contract, true, "`ensures`"),
+    keyword("help", Contract, true, "`help \"…\"`"),
+    keyword("transition", Contract, false, "`transition`"),
+    keyword("guard", Statement, true, "`guard`"),
+    keyword("on", Statement, true, "`on`"),
+    keyword("error", StatementPart, false, "`error`"),
+    keyword("motion", Statement, true, "`motion`"),
+    keyword("abort", Statement, true, "`abort`"),
+    keyword("recover", StatementPart, true, "`recover`"),
+    keyword("until", StatementPart, true, "`until`"),
+    keyword("precise", StatementPart, true, "`precise`"),
+    keyword("if", StatementPart, false, "`if`"),
+    keyword("translate", StatementPart, false, "`translate`"),
+    keyword("rotate", StatementPart, false, "`rotate`"),
+    keyword("press", StatementPart, false, "`press`"),
+    keyword("displace", StatementPart, false, "`displace`"),
+    keyword("turn", StatementPart, false, "`turn`"),
+    keyword("at", StatementPart, false, "`at`"),
+    keyword("with", StatementPart, false, "`with`"),
+    keyword("about", StatementPart, false, "`about`"),
+    keyword("along", StatementPart, false, "`along`"),
+    keyword("force", Measure, false, "`force`"),
+    keyword("torque", Measure, false, "`torque`"),
+    keyword("contacts", Measure, false, "`contacts`"),
+    keyword("distance", Measure, false, "`distance`"),
+    keyword("angle", Measure, false, "`angle`"),
+    keyword("time", Measure, false, "`time`"),
+    keyword("and", Operator, true, "`and`"),
+    keyword("or", Operator, true, "`or`"),
+    keyword("not", Operator, true, "`not`"),
+];
+
+/// The keyword spelt `word`, if it is one.
+pub fn lookup(word: &str) -> Option<&'static Keyword> {
+    KEYWORDS.iter().find(|keyword| keyword.word == word)
+}
+
+/// Whether `word` can never be a name (a state, skill, task or parameter).
+pub fn is_reserved(word: &str) -> bool {
+    lookup(word).is_some_and(|keyword| keyword.reserved)
+}
+
+/// The keywords that stand in `places`, in table order.
+pub fn words_in(places: &'static [Place]) -> impl Iterator<Item = &'static str> {
+    KEYWORDS
+        .iter()
+        .filter(move |keyword| places.contains(&keyword.place))
+        .map(|keyword| keyword.word)
+}
+
+/// The words that start a top-level declaration.
+pub fn declarations() -> impl Iterator<Item = &'static str> {
+    words_in(&[Declaration])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn words_are_unique() {
+        for (i, keyword) in KEYWORDS.iter().enumerate() {
+            assert!(
+                KEYWORDS[i + 1..].iter().all(|k| k.word != keyword.word),
+                "`{}` twice",
+                keyword.word
+            );
+        }
+        assert_eq!(
+            declarations().collect::<Vec<_>>(),
+            ["scene", "hold", "state", "skill", "task"]
+        );
+    }
+}
