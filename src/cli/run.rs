@@ -212,12 +212,7 @@ fn render_output(report: &RunReport, common: &Common, extra_stderr: String) -> O
     };
     let mut stderr = extra_stderr;
     if let Some(problem) = &report.failure {
-        stderr.push_str(
-            &Report {
-                problems: vec![problem.clone()],
-            }
-            .render(),
-        );
+        stderr.push_str(&Report::from(problem.clone()).render());
     }
     Output {
         stdout,

@@ -75,7 +75,11 @@ pub enum ExecError {
         code(apo::run::check),
         help("fix the errors `apo check` reports; only checked programs run")
     )]
-    Check { path: PathBuf, report: Report },
+    Check {
+        path: PathBuf,
+        #[related]
+        report: Report,
+    },
     #[error("the program {} names no scene", path.display())]
     #[diagnostic(
         code(apo::run::scene),

@@ -172,14 +172,68 @@ impl Diagnostic for Problem {
 }
 
 /// All problems of one run, in source order.
+///
+/// A report is a diagnostic itself: its message counts the errors and warnings, its
+/// [`Diagnostic::related`] are the problems, so that anything that renders or converts miette
+/// diagnostics (the CLI, the REPL, the language server) takes a report as it is.
 #[derive(Debug, Clone, Default)]
 pub struct Report {
     pub problems: Vec<Problem>,
 }
 
+impl From<Problem> for Report {
+    fn from(problem: Problem) -> Report {
+        Report {
+            problems: vec![problem],
+        }
+    }
+}
+
+impl From<Vec<Problem>> for Report {
+    fn from(problems: Vec<Problem>) -> Report {
+        Report { problems }
+    }
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let errors = self.errors().count();
+        let warnings = self.warnings().count();
+        write!(
+            f,
+            "{errors} error{}, {warnings} warning{}",
+            if errors == 1 { "" } else { "s" },
+            if warnings == 1 { "" } else { "s" }
+        )
+    }
+}
+
+impl std::error::Error for Report {}
+
+impl Diagnostic for Report {
+    fn severity(&self) -> Option<Severity> {
+        Some(if self.has_errors() {
+            Severity::Error
+        } else {
+            Severity::Warning
+        })
+    }
+    fn related<'a>(&'a self) -> Option<Box<dyn Iterator<Item = &'a dyn Diagnostic> + 'a>> {
+        Some(Box::new(
+            self.problems
+                .iter()
+                .map(|problem| problem as &dyn Diagnostic),
+        ))
+    }
+}
+
 impl Report {
     pub fn new() -> Report {
         Report::default()
+    }
+    /// The problems, in order (also what [`Diagnostic::related`] yields).
+    pub fn iter(&self) -> std::slice::Iter<'_, Problem> {
+        self.problems.iter()
     }
     pub fn push(&mut self, problem: Problem) {
         self.problems.push(problem);
@@ -206,19 +260,14 @@ impl Report {
                 .cmp(&(b.file_name().unwrap_or(""), b.offset()))
         });
     }
-    /// Renders every problem without colour, 100 columns wide, followed by a summary line.
+    /// Renders every problem without colour, 100 columns wide, followed by the summary line
+    /// (the report's own message).
     pub fn render(&self) -> String {
         let mut out = String::new();
-        for problem in &self.problems {
+        for problem in self.related().into_iter().flatten() {
             out.push_str(&render_diagnostic(problem));
         }
-        let errors = self.errors().count();
-        let warnings = self.warnings().count();
-        out.push_str(&format!(
-            "{errors} error{}, {warnings} warning{}\n",
-            if errors == 1 { "" } else { "s" },
-            if warnings == 1 { "" } else { "s" }
-        ));
+        out.push_str(&format!("{self}\n"));
         out
     }
 }

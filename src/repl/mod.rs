@@ -319,10 +319,7 @@ impl Session {
         let execution = &loaded.execution;
         let report = execution.report();
         if let Some(problem) = &report.failure {
-            let mut out = Report {
-                problems: vec![problem.clone()],
-            }
-            .render();
+            let mut out = Report::from(problem.clone()).render();
             out.push_str(&ended(execution));
             return out;
         }
@@ -492,12 +489,7 @@ impl Session {
                 self.ran.push(ran);
                 let execution = &mut loaded.execution;
                 if let Some(problem) = failure {
-                    out.push_str(
-                        &Report {
-                            problems: vec![problem],
-                        }
-                        .render(),
-                    );
+                    out.push_str(&Report::from(problem).render());
                 }
                 out.push_str(&format!(
                     "{}\n",
