@@ -185,6 +185,9 @@ pub struct Verdict {
     pub suggestion: Option<String>,
     /// The parameter whose value decides the predicate (for the label).
     pub culprit: Option<String>,
+    /// The predicate could not be evaluated (an argument has no value): it fails, and so does
+    /// its negation.
+    pub unresolved: bool,
 }
 
 impl Verdict {
@@ -194,6 +197,28 @@ impl Verdict {
             why: why.into(),
             suggestion: None,
             culprit: None,
+            unresolved: false,
+        }
+    }
+
+    /// A predicate whose argument `what` has no value: it cannot hold.
+    fn unresolved(what: &str, culprit: Option<String>) -> Verdict {
+        let (why, suggestion) = match &culprit {
+            Some(name) => (
+                format!("`{name}` has no value the checker can evaluate, so the contract cannot be checked"),
+                format!("the contract needs `{name}` as a {what} written in the call or as a default"),
+            ),
+            None => (
+                format!("the {what} has no value the checker can evaluate, so the contract cannot be checked"),
+                format!("give the {what} a literal value"),
+            ),
+        };
+        Verdict {
+            holds: false,
+            why,
+            suggestion: Some(suggestion),
+            culprit,
+            unresolved: true,
         }
     }
 }
@@ -249,7 +274,7 @@ pub fn evaluate(
                 singular(state, component, explain)
             } else {
                 let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
-                    return Verdict::new(true, "the direction is not known");
+                    return Verdict::unresolved("direction", culprit);
                 };
                 if dir.norm() <= 1e-12 {
                     // Reported as a zero direction already.
@@ -260,7 +285,10 @@ pub fn evaluate(
                     translation_predicate(name, dir, state, source, kind, explain)
                 } else {
                     let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
-                        return Verdict::new(true, "the rotation centre is not known");
+                        return Verdict::unresolved(
+                            "rotation centre",
+                            args.get(1).and_then(culprit_of),
+                        );
                     };
                     rotation_predicate(name, dir, centre, state, source, kind, explain)
                 }
@@ -306,7 +334,7 @@ pub fn evaluate(
         Predicate::Not(inner, _) => {
             let inner = evaluate(inner, kind, source, target, values, explain);
             Verdict {
-                holds: !inner.holds,
+                holds: !inner.holds && !inner.unresolved,
                 ..inner
             }
         }
@@ -339,6 +367,7 @@ pub fn evaluate(
                     .iter()
                     .find_map(|verdict| verdict.suggestion.clone()),
                 culprit: verdicts.iter().find_map(|verdict| verdict.culprit.clone()),
+                unresolved: verdicts.iter().any(|verdict| verdict.unresolved),
             }
         }
     }
@@ -762,6 +791,58 @@ pub fn transition_holds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Values that resolve nothing: every argument is missing.
+    struct Nothing;
+
+    impl Values for Nothing {
+        fn vector(&self, _expr: &Expr) -> Option<Vector> {
+            None
+        }
+        fn flag(&self, _name: &str) -> bool {
+            false
+        }
+    }
+
+    #[test]
+    fn a_predicate_whose_direction_has_no_value_fails_and_so_does_its_negation() {
+        let facts = StateFacts {
+            indices: DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]),
+            contacts: Vec::new(),
+        };
+        let state = NamedFacts {
+            name: "free",
+            facts: &facts,
+        };
+        let dir = Name {
+            text: "dir".into(),
+            span: Span::default(),
+        };
+        let maintaining = Predicate::Call {
+            name: Name {
+                text: "maintaining".into(),
+                span: Span::default(),
+            },
+            args: vec![Expr::Ref(dir)],
+            span: Span::default(),
+        };
+        let requires = |predicate: &Predicate| {
+            evaluate(
+                predicate,
+                ContractKind::Requires,
+                state,
+                state,
+                &Nothing,
+                true,
+            )
+        };
+        let verdict = requires(&maintaining);
+        assert!(!verdict.holds);
+        assert!(verdict.why.contains("`dir`"), "{}", verdict.why);
+        assert_eq!(verdict.culprit.as_deref(), Some("dir"));
+        let negated = Predicate::Not(Box::new(maintaining), Span::default());
+        assert!(!requires(&negated).holds);
+    }
 
     #[test]
     fn transitions_follow_the_design_table() {

@@ -686,6 +686,8 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             name: target.map_or(source.text.as_str(), |t| t.text.as_str()),
             facts: &target_facts,
         };
+        // A parameter without a value fails every contract that reads it; one report says so.
+        let mut reported_unresolved = false;
         for contract in binding.skill.decl.contracts.items() {
             if target.is_none() && contract.kind == ContractKind::Ensures {
                 continue;
@@ -710,6 +712,12 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                 binding,
                 true,
             );
+            if verdict.unresolved {
+                if reported_unresolved {
+                    continue;
+                }
+                reported_unresolved = true;
+            }
             let keyword = match contract.kind {
                 ContractKind::Requires => "requires",
                 ContractKind::Ensures => "ensures",
