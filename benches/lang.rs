@@ -3,7 +3,9 @@
 
 use std::hint::black_box;
 
-use apo::check::{check_source, ContactFact, DofIndices, FactTable, SceneInfo, StateFacts, Triple};
+use apo::check::{
+    check_source, ContactFact, ContactKind, DofIndices, FactTable, SceneInfo, StateFacts, Triple,
+};
 use apo::geom::{na, Point, Pose, Vector};
 use apo::lang::{parse, SourceFile};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -20,6 +22,8 @@ fn facts(free: bool) -> StateFacts {
                 normal: na::Unit::new_normalize(Vector::new(0.0, 0.0, 1.0)),
                 group: None,
                 features: (format!("v{i}"), "top".to_string()),
+                kind: ContactKind::VF,
+                gap: 0.0,
             })
             .collect()
     };

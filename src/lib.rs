@@ -30,6 +30,7 @@ pub mod exec;
 pub mod geom;
 pub mod json;
 pub mod lang;
+pub mod lsp;
 pub mod observe;
 pub mod plot;
 pub mod recognize;

@@ -6,6 +6,7 @@
 
 use crate::geom::{na, Point, Pose, Vector};
 
+pub use crate::contact::ContactKind;
 pub use crate::dof::{DofIndices, Triple};
 
 /// One point contact of a state: `normal` points from the environment towards the held object.
@@ -17,6 +18,11 @@ pub struct ContactFact {
     pub group: Option<usize>,
     /// Identifies the contact across states: (held feature, environment feature).
     pub features: (String, String),
+    /// Vertex–face, face–vertex or edge–edge.
+    pub kind: ContactKind,
+    /// The signed distance along the normal at the state's (corrected) pose, mm: positive
+    /// apart, negative penetrating.
+    pub gap: f64,
 }
 
 /// The analysed facts of one state.

@@ -51,6 +51,8 @@ impl StateGeometry for AnalyzedStates {
                 normal: c.normal,
                 group: c.group,
                 features: (c.held_feature.to_string(), c.env_feature.to_string()),
+                kind: c.kind,
+                gap: c.gap * scale,
             })
             .collect();
         Ok(StateFacts {

@@ -19,7 +19,8 @@ use crate::lang::diagnostic::{codes, Problem, Report, SourceFile};
 use crate::lang::parse;
 
 pub use facts::{
-    ContactFact, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry, Triple,
+    ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry,
+    Triple,
 };
 pub use geometry::AnalysisGeometry;
 pub use replay::state_pose;
@@ -71,26 +72,28 @@ pub fn check_program(
         path: path.to_path_buf(),
         reason: error.to_string(),
     })?;
+    Ok(check_text(path, text, geometry))
+}
+
+/// Parses and checks `text`, the program at `path` (which need not exist on disk: an editor's
+/// unsaved buffer); its scene is resolved relative to `path` and its geometry opened through
+/// `geometry`. What `apo check` and the language server both run.
+pub fn check_text(path: &Path, text: String, geometry: &mut dyn GeometrySource) -> CheckReport {
     let file = SourceFile::new(path.display().to_string(), text);
     let program = match parse(&file) {
         Ok(program) => program,
         Err(problems) => {
-            return Ok(CheckReport {
+            return CheckReport {
                 program: None,
                 report: Report { problems },
-            })
+            }
         }
     };
     let mut problems = Vec::new();
     let mut scene = None;
     let mut opened: Option<Box<dyn StateGeometry>> = None;
-    if let Some(decl) = program.items().find_map(|item| match item {
-        Item::Scene(scene) => Some(scene),
-        _ => None,
-    }) {
-        let base = path.parent().unwrap_or(Path::new("."));
-        let scene_path = base.join(&decl.path.value);
-        match read_scene_info(&scene_path) {
+    if let Some(decl) = scene_decl(&program) {
+        match read_scene_info(&scene_path(path, decl)) {
             Ok(info) => {
                 match geometry.open(&info) {
                     Ok(state_geometry) => opened = Some(state_geometry),
@@ -119,10 +122,26 @@ pub fn check_program(
     ));
     let mut report = Report { problems };
     report.sort();
-    Ok(CheckReport {
+    CheckReport {
         program: Some(program),
         report,
+    }
+}
+
+/// The program's (first) `scene` declaration.
+pub fn scene_decl(program: &Program) -> Option<&SceneDecl> {
+    program.items().find_map(|item| match item {
+        Item::Scene(scene) => Some(scene),
+        _ => None,
     })
+}
+
+/// Where the scene a program at `program_path` declares is: relative to the program's folder.
+pub fn scene_path(program_path: &Path, decl: &SceneDecl) -> PathBuf {
+    program_path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&decl.path.value)
 }
 
 /// Parses and checks a program text. `scene` (when known) checks the `hold` names;

@@ -1,6 +1,6 @@
 //! The command line: one subcommand per pipeline entry point. Commands return their output as
 //! text so that tests can read it; only `main` prints, except `repl`, which is interactive and
-//! reads and writes the terminal itself.
+//! reads and writes the terminal itself, and `lsp`, whose stdin and stdout are the protocol's.
 
 mod analyze;
 mod compile;
@@ -153,6 +153,14 @@ pub enum Command {
         #[arg(long, short, default_value = "apo-demo")]
         out: PathBuf,
     },
+    /// Serve the language server for `*.skill` files on stdin and stdout (docs/editor.md):
+    /// `apo check`'s diagnostics as you type, hover, navigation, completion, formatting.
+    Lsp {
+        /// Contact distance tolerance for the replay, in scene units (default: the scene's,
+        /// else 1 mm).
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+    },
     /// Check a program: names, types, units, and the DOF replay against its scene.
     Check {
         /// The program file (`*.skill`).
@@ -267,6 +275,10 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
         } => Output::success(example::run(&name, &dir, &noise, seed, frames)?),
         Command::Fmt { program, check } => skill::fmt(&program, check),
         Command::Check { program, tolerance } => skill::check(&program, tolerance),
+        Command::Lsp { tolerance } => {
+            crate::lsp::run_stdio(tolerance)?;
+            Output::success(String::new())
+        }
         Command::Run {
             program,
             task,

@@ -21,24 +21,38 @@ pub fn format_program(program: &Program) -> String {
     out.out
 }
 
-/// Prints a condition as the formatter would.
-pub fn format_condition(condition: &Condition) -> String {
+fn printed(print: impl FnOnce(&mut Printer)) -> String {
     let mut printer = Printer {
         out: String::new(),
         depth: 0,
     };
-    printer.condition(condition, false);
+    print(&mut printer);
     printer.out
+}
+
+/// Prints a condition as the formatter would.
+pub fn format_condition(condition: &Condition) -> String {
+    printed(|printer| printer.condition(condition, false))
 }
 
 /// Prints a contract predicate as the formatter would.
 pub fn format_predicate(predicate: &Predicate) -> String {
-    let mut printer = Printer {
-        out: String::new(),
-        depth: 0,
-    };
-    printer.predicate(predicate, false);
-    printer.out
+    printed(|printer| printer.predicate(predicate, false))
+}
+
+/// Prints a contract line (`requires …` / `ensures … help "…"`) as the formatter would.
+pub fn format_contract(contract: &Contract) -> String {
+    printed(|printer| printer.contract(contract))
+}
+
+/// Prints a value as the formatter would.
+pub fn format_expr(expr: &Expr) -> String {
+    printed(|printer| printer.expr(expr))
+}
+
+/// Prints a skill's header, `skill NAME(param: type = default, …)`.
+pub fn format_signature(skill: &SkillDecl) -> String {
+    printed(|printer| printer.signature(skill))
 }
 
 struct Printer {
@@ -147,18 +161,7 @@ impl Printer {
     }
 
     fn skill(&mut self, skill: &SkillDecl) {
-        let _ = write!(self.out, "skill {}(", skill.name.text);
-        for (index, param) in skill.params.iter().enumerate() {
-            if index > 0 {
-                self.out.push_str(", ");
-            }
-            let _ = write!(self.out, "{}: {}", param.name.text, param.ty.text);
-            if let Some(default) = &param.default {
-                self.out.push_str(" = ");
-                self.expr(default);
-            }
-        }
-        self.out.push(')');
+        self.signature(skill);
         let has_header = skill.header_comment.is_some()
             || !skill.contracts.lines.is_empty()
             || !skill.contracts.closing.is_empty();
@@ -176,6 +179,21 @@ impl Printer {
         self.braces(&skill.open_comment, &skill.body, |printer, statement| {
             printer.statement(statement)
         });
+    }
+
+    fn signature(&mut self, skill: &SkillDecl) {
+        let _ = write!(self.out, "skill {}(", skill.name.text);
+        for (index, param) in skill.params.iter().enumerate() {
+            if index > 0 {
+                self.out.push_str(", ");
+            }
+            let _ = write!(self.out, "{}: {}", param.name.text, param.ty.text);
+            if let Some(default) = &param.default {
+                self.out.push_str(" = ");
+                self.expr(default);
+            }
+        }
+        self.out.push(')');
     }
 
     fn contract(&mut self, contract: &Contract) {

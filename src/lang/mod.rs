@@ -12,7 +12,10 @@ pub mod suggest;
 pub mod units;
 
 pub use diagnostic::{Problem, Report, SourceFile};
-pub use format::{format_condition, format_predicate, format_program};
+pub use format::{
+    format_condition, format_contract, format_expr, format_predicate, format_program,
+    format_signature,
+};
 pub use parser::{parse, MAX_NESTING};
 
 /// Parses `text` (named `name` in diagnostics) and prints it in canonical form.

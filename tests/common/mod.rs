@@ -4,8 +4,8 @@
 #![allow(dead_code)]
 
 use apo::check::{
-    ContactFact, DofIndices, FactTable, GeometryFailure, GeometrySource, SceneInfo, StateFacts,
-    StateGeometry,
+    ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, GeometrySource, SceneInfo,
+    StateFacts, StateGeometry,
 };
 use apo::geom::{na, Point, Pose, Vector};
 
@@ -41,6 +41,8 @@ pub fn contact(
         normal: na::Unit::new_normalize(Vector::new(n[0], n[1], n[2])),
         group,
         features: (held.to_string(), env.to_string()),
+        kind: ContactKind::VF,
+        gap: 0.0,
     }
 }
 
