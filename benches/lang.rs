@@ -1,5 +1,5 @@
 //! Parse + check of a generated 1 000-statement program, with cached hand-written facts so that
-//! the language side is measured (DESIGN §9: under 10 ms; the target: under 5 ms).
+//! the language side is measured (the editor's budget: 1 ms of language work; BENCHMARKS.md).
 
 use std::hint::black_box;
 

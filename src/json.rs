@@ -1,4 +1,4 @@
-//! The JSON shapes of DESIGN §8 that several outputs share: DOF indices, contacts and poses.
+//! The JSON shapes (docs/formats.md) that several outputs share: DOF indices, contacts and poses.
 
 use serde_json::{json, Value};
 

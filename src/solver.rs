@@ -1,4 +1,4 @@
-//! The one place that runs clarabel and reads its status. DESIGN §1: `Solved`/`AlmostSolved`
+//! The one place that runs clarabel and reads its status (docs/dof.md): `Solved`/`AlmostSolved`
 //! are success, `PrimalInfeasible`/`AlmostPrimalInfeasible` infeasible, anything else an error.
 
 use clarabel::algebra::CscMatrix;

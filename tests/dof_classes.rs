@@ -1,4 +1,4 @@
-//! DOF indices of real meshes in contact: every row of DESIGN §3's reference table and all ten
+//! DOF indices of real meshes in contact: every row of docs/dof.md's reference table and all ten
 //! translational classes, built from code-made polyhedra, in the identity frame and under random
 //! rigid transforms of the whole world.
 

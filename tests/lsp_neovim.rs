@@ -105,7 +105,10 @@ fn neovim_shows_the_contract_violation_and_formats_the_buffer() {
         violation.starts_with(&format!("{line} ")),
         "at the wrong line (want {line}): {violation}"
     );
-    assert!(violation.contains("breaks `ensures blocked(dir)`"), "{violation}");
+    assert!(
+        violation.contains("breaks `ensures blocked(dir)`"),
+        "{violation}"
+    );
 
     let formatted = std::fs::read_to_string(&file).unwrap();
     assert_eq!(formatted, canonical, "the buffer was not formatted");

@@ -85,7 +85,7 @@ const STATEMENTS: [Statement; 7] = [
     Statement::MovePrecise,
     Statement::MakeContact,
 ];
-/// The first scene of each statement's target state (DESIGN §4).
+/// The first scene of each statement's target state (docs/recognition.md).
 const SCENES: [usize; 7] = [13, 20, 20, 23, 33, 33, 38];
 
 /// Recognises and checks the statements, and that each lands within a scene of the design's.

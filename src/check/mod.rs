@@ -1,4 +1,4 @@
-//! The static checker (DESIGN §6): names, types, units and arity of a parsed program, then the
+//! The static checker (docs/language.md, "The DOF replay"): names, types, units and arity of a parsed program, then the
 //! DOF replay, each statement's contract checked on the indices of its source and target
 //! states, as given by a [`StateGeometry`]. Every problem found is reported, not just the first.
 

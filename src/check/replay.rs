@@ -1,6 +1,6 @@
 //! The replay over the program: each call's arguments bound to its skill's parameters, the
 //! effective `until` condition compared with the task's guards, statements that can never run,
-//! and the DOF replay of DESIGN §6 (contracts evaluated on the source and target states).
+//! and the DOF replay (docs/language.md) (contracts evaluated on the source and target states).
 
 use std::collections::HashMap;
 use std::rc::Rc;

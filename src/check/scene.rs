@@ -1,5 +1,5 @@
 //! The scene a program names: its object names (for `hold`), read from the scene TOML of
-//! DESIGN §8 or from an APO `pose.list`, and the source of its contact geometry.
+//! docs/formats.md or from an APO `pose.list`, and the source of its contact geometry.
 
 use std::path::{Path, PathBuf};
 

@@ -1,4 +1,4 @@
-//! Contact detection between the held polyhedron and its environment (DESIGN §2): VF, FV and EE
+//! Contact detection between the held polyhedron and its environment (docs/dof.md): VF, FV and EE
 //! point contacts within a distance tolerance, with penetration pruning and singular groups, all
 //! in the environment frame.
 

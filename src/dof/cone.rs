@@ -1,6 +1,6 @@
 //! The implicit equalities of a polyhedral cone `{x : M x ≥ 0}`, found with one linear program.
 //!
-//! Row `i` is an implicit equality when every `x` in the cone has `m_i · x = 0`. DESIGN §3's LP:
+//! Row `i` is an implicit equality when every `x` in the cone has `m_i · x = 0`. The LP of docs/dof.md:
 //! maximise `Σ τ_i` subject to `M x ≥ τ`, `0 ≤ τ ≤ 1`, `x` free. The cone is closed under
 //! addition and positive scaling, so one `x` makes every non-equality row positive at once and
 //! the optimum has `τ_i ∈ {0, 1}`; an interior-point solver returns values within its tolerance of

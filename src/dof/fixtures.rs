@@ -206,7 +206,7 @@ pub(crate) fn group(point: [f64; 3], normals: &[[f64; 3]]) -> SingularGroup {
     }
 }
 
-/// Every reference set with its expected `t(..) r(..) restricted(..)` notation (DESIGN §3's
+/// Every reference set with its expected `t(..) r(..) restricted(..)` notation (docs/dof.md's
 /// table, the ten translational classes and the recording's T-peg states).
 pub(crate) fn reference_sets() -> Vec<(&'static str, Vec<PointContact>, &'static str)> {
     vec![

@@ -1,4 +1,4 @@
-//! The indices of a contact set (DESIGN §3): maintaining / detaching / constraining counts in
+//! The indices of a contact set (docs/dof.md): maintaining / detaching / constraining counts in
 //! translation and rotation from the regular rows, restricted and singular counts with the
 //! singular groups' alternatives.
 
@@ -67,7 +67,7 @@ fn inconsistent(what: &str) -> DofError {
     }
 }
 
-/// The indices of a contact set: `regular` contacts and `singular` groups (DESIGN §3).
+/// The indices of a contact set: `regular` contacts and `singular` groups (docs/dof.md).
 ///
 /// `m/d/c` come from the regular rows only; the alternatives of the singular groups enter the
 /// restricted and singular counts. Solves at most two small LPs (for N and for A), none when the

@@ -1,4 +1,4 @@
-//! Degrees of freedom of a contact set (DESIGN §3, the paper's §3.2 made exact): cone
+//! Degrees of freedom of a contact set (docs/dof.md: the paper's §3.2 made exact): cone
 //! dimensions, ranks and the paper's maintaining / detaching / constraining indices in
 //! translation and rotation, the restricted and singular counts, and the spaces of maintaining
 //! motions that the static checker and the recognizer query.
@@ -98,7 +98,7 @@ impl fmt::Display for Triple {
     }
 }
 
-/// A state's indices (DESIGN §3): `t(m,d,c) r(m,d,c) restricted(t_r,r_r)` plus `singular`.
+/// A state's indices (docs/dof.md): `t(m,d,c) r(m,d,c) restricted(t_r,r_r)` plus `singular`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 pub struct DofIndices {
     pub translation: Triple,

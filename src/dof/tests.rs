@@ -1,4 +1,4 @@
-//! Reference values of the DOF analysis on point-contact sets (DESIGN §3), singular groups,
+//! Reference values of the DOF analysis on point-contact sets (docs/dof.md), singular groups,
 //! motion spaces and bad input.
 
 use super::fixtures::*;
@@ -22,7 +22,7 @@ fn expect(name: &str) {
     assert_eq!(got, expected.parse::<DofIndices>().unwrap());
 }
 
-// DESIGN §3's table, row by row.
+// docs/dof.md's reference table, row by row.
 #[test]
 fn none() {
     expect("none");
@@ -58,7 +58,7 @@ fn tilted_cube_wedged_between_two_walls() {
     expect("tilted cube wedged");
 }
 
-// The ten translational classes (m_t + d_t + c_t = 3). The rotational values not in DESIGN's
+// The ten translational classes (m_t + d_t + c_t = 3). The rotational values not in docs/dof.md's
 // table, by hand (cube [0,40]³, moments about the origin):
 // - three-face corner: A has rank 6 (floor gives vz, ωx, ωy; wall x gives vx, ωy, ωz; wall y gives
 //   vy, ωx, ωz) and lifting along (1,1,1) detaches every row: r(0,3,0).

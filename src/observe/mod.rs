@@ -1,7 +1,7 @@
 //! Demonstrations: scene files, trajectories and pose lists, read into per-frame relative poses.
 //!
 //! [`load`] reads either
-//! - a scene file (`.toml`, DESIGN §8): units, tolerance, the held and the environment object, each
+//! - a scene file (`.toml`, docs/formats.md): units, tolerance, the held and the environment object, each
 //!   with a model (STEP, OBJ or STL, see [`crate::geom::import`]) and either a trajectory file or a
 //!   fixed `pose = [x, y, z, qx, qy, qz, qw]`; paths are relative to the scene file. A trajectory is
 //!   a CSV file with the header `time,x,y,z,qx,qy,qz,qw`, or an OptiTrack Motive CSV export (see

@@ -1,4 +1,4 @@
-//! Scene files (TOML, DESIGN §8): the two objects, their models and where their poses come from.
+//! Scene files (TOML, docs/formats.md): the two objects, their models and where their poses come from.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

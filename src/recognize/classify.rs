@@ -1,5 +1,5 @@
 //! DOF transitions per component (the paper's §4, Fig. 7) and the statement a transition gets
-//! (§5, §6; the table in DESIGN §4).
+//! (§5, §6; the table in docs/recognition.md).
 //!
 //! A component (translation or rotation) of a state has counts `m, d, c` (regular rows only),
 //! the singular count `s ≤ m` (maintaining only because singular alternatives were ignored: the
@@ -183,7 +183,7 @@ pub struct Evidence {
     pub removes_contacts: bool,
 }
 
-/// The statement for a transition (DESIGN §4's table; the order below settles transitions whose
+/// The statement for a transition (docs/recognition.md's table; the order below settles transitions whose
 /// components call for different statements: singular-leaving ones first, then slides, then
 /// make-contacts, translation before rotation, then departs).
 pub fn statement(

@@ -1,4 +1,4 @@
-//! Recognition (DESIGN §4): from an analysed demonstration to contact states, the DOF
+//! Recognition (docs/recognition.md): from an analysed demonstration to contact states, the DOF
 //! transitions between them and the sub-skill statement of each transition, with its parameters.
 //!
 //! - `segment`: frames → runs of one contact relation → states (cone equivalence, persistence,
@@ -416,7 +416,7 @@ impl Recognition {
         self.transitions.iter().map(|t| t.statement).collect()
     }
 
-    /// The report of DESIGN §8: frames, states, transitions and merges.
+    /// The report (docs/formats.md): frames, states, transitions and merges.
     pub fn report_json(&self) -> Value {
         let states: Vec<Value> = self
             .states

@@ -1,6 +1,6 @@
 //! A hand-written contact world for the checker tests: a 10 mm square peg and a block with a
 //! 10 mm square blind hole at the origin (top face z = 0, hole bottom z = -20). Facts are
-//! written out per pose, as the contact analysis would give them (DESIGN §3 reference rows).
+//! written out per pose, as the contact analysis would give them (docs/dof.md's reference rows).
 #![allow(dead_code)]
 
 use apo::check::{
