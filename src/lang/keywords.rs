@@ -46,6 +46,8 @@ const fn keyword(
     }
 }
 
+use std::sync::OnceLock;
+
 use Place::*;
 
 /// Every keyword of the language.
@@ -107,9 +109,21 @@ pub fn lookup(word: &str) -> Option<&'static Keyword> {
     KEYWORDS.iter().find(|keyword| keyword.word == word)
 }
 
-/// Whether `word` can never be a name (a state, skill, task or parameter).
+/// Whether `word` can never be a name (a state, skill, task or parameter). The parser asks
+/// this of every name, so the reserved words are indexed by their first letter.
 pub fn is_reserved(word: &str) -> bool {
-    lookup(word).is_some_and(|keyword| keyword.reserved)
+    static BY_LETTER: OnceLock<[Vec<&'static str>; 26]> = OnceLock::new();
+    let index = BY_LETTER.get_or_init(|| {
+        let mut index: [Vec<&'static str>; 26] = Default::default();
+        for keyword in KEYWORDS.iter().filter(|keyword| keyword.reserved) {
+            index[usize::from(keyword.word.as_bytes()[0] - b'a')].push(keyword.word);
+        }
+        index
+    });
+    match word.as_bytes().first() {
+        Some(first @ b'a'..=b'z') => index[usize::from(first - b'a')].contains(&word),
+        _ => false,
+    }
 }
 
 /// The keywords that stand in `places`, in table order.
@@ -138,6 +152,15 @@ mod tests {
                 keyword.word
             );
         }
+        for keyword in KEYWORDS {
+            assert_eq!(
+                is_reserved(keyword.word),
+                keyword.reserved,
+                "{}",
+                keyword.word
+            );
+        }
+        assert!(!is_reserved("states") && !is_reserved("Scene") && !is_reserved(""));
         assert_eq!(
             declarations().collect::<Vec<_>>(),
             ["scene", "hold", "state", "skill", "task"]

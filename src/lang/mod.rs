@@ -3,6 +3,7 @@
 //! reports with.
 
 pub mod ast;
+mod descent;
 pub mod diagnostic;
 pub mod format;
 pub mod keywords;

@@ -1,0 +1,1410 @@
+//! The parser proper: recursive descent over the bytes of a program, one function per rule of
+//! `grammar/skill.pest`, building the typed AST in the same pass.
+//!
+//! It follows the grammar's semantics exactly, so that both accept the same texts and give the
+//! same spans: ordered choice, greedy repetition, and pest's implicit whitespace — spaces and
+//! tabs are skipped at every `~` of a non-atomic rule (so a rule that ends in an optional part
+//! that is absent ends after the whitespace before it), and before each further repetition
+//! (given back when it fails). When the text does not parse, [`super::parser`] asks the pest
+//! grammar for the syntax error, whose expected-sets word the message; the two parsers'
+//! agreement is tested (the parser module's tests: the corpus, its prefixes and random edits
+//! of it). This one exists because it is several times faster, which an editor re-checking on
+//! every keystroke needs.
+
+use super::ast::*;
+use super::diagnostic::{codes, Problem};
+use super::keywords::is_reserved;
+use super::parser::MAX_NESTING;
+use super::units::Unit;
+
+/// Parses `text`; `Err(offset)` is the furthest place a rule failed (the text does not follow
+/// the grammar). Literal problems (numbers out of range, too many `not`s) come with the tree.
+pub fn parse(text: &str) -> Result<(Program, Vec<Problem>), usize> {
+    let mut parser = Descent {
+        text,
+        bytes: text.as_bytes(),
+        pos: 0,
+        furthest: 0,
+        problems: Vec::new(),
+    };
+    match parser.program() {
+        Some(program) => Ok((program, parser.problems)),
+        None => Err(parser.furthest),
+    }
+}
+
+fn is_wc(byte: u8) -> bool {
+    byte.is_ascii_alphanumeric() || byte == b'_'
+}
+
+/// Where a rule started: to give the position (and the literal problems found since) back.
+#[derive(Clone, Copy)]
+struct Mark {
+    pos: usize,
+    problems: usize,
+}
+
+struct Descent<'t> {
+    text: &'t str,
+    bytes: &'t [u8],
+    pos: usize,
+    furthest: usize,
+    problems: Vec<Problem>,
+}
+
+/// Collects the lines of a block with their comments, blank lines collapsed.
+struct Lines<T> {
+    lines: Vec<Line<T>>,
+    pending: Vec<Trivia>,
+}
+
+impl<T> Lines<T> {
+    fn new() -> Self {
+        Lines {
+            lines: Vec::new(),
+            pending: Vec::new(),
+        }
+    }
+    fn blank(&mut self) {
+        let at_block_start = self.lines.is_empty() && self.pending.is_empty();
+        if !at_block_start && !matches!(self.pending.last(), Some(Trivia::Blank)) {
+            self.pending.push(Trivia::Blank);
+        }
+    }
+    fn comment(&mut self, comment: Comment) {
+        self.pending.push(Trivia::Comment(comment));
+    }
+    fn line(&mut self, item: T, trailing: Option<Comment>) {
+        let leading = std::mem::take(&mut self.pending);
+        self.lines.push(Line {
+            leading,
+            item,
+            trailing,
+        });
+    }
+    fn finish(mut self) -> Block<T> {
+        while matches!(self.pending.last(), Some(Trivia::Blank)) {
+            self.pending.pop();
+        }
+        Block {
+            lines: self.lines,
+            closing: self.pending,
+        }
+    }
+}
+
+/// One line of a block: an item with its trailing comment, a blank line or a comment line.
+enum LineKind<T> {
+    Item(T, Option<Comment>),
+    Blank,
+    Comment(Comment),
+}
+
+/// What conditions and predicates share: `and`, `or`, `not` over atoms of their own.
+trait Logic: Sized {
+    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self;
+    fn not(inner: Self, span: Span) -> Self;
+    fn atom(parser: &mut Descent) -> Option<Self>;
+}
+
+impl Logic for Condition {
+    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self {
+        if or {
+            Condition::Or(operands, span)
+        } else {
+            Condition::And(operands, span)
+        }
+    }
+    fn not(inner: Self, span: Span) -> Self {
+        Condition::Not(Box::new(inner), span)
+    }
+    fn atom(parser: &mut Descent) -> Option<Self> {
+        parser.cond_atom()
+    }
+}
+
+impl Logic for Predicate {
+    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self {
+        if or {
+            Predicate::Or(operands, span)
+        } else {
+            Predicate::And(operands, span)
+        }
+    }
+    fn not(inner: Self, span: Span) -> Self {
+        Predicate::Not(Box::new(inner), span)
+    }
+    fn atom(parser: &mut Descent) -> Option<Self> {
+        parser.pred_atom()
+    }
+}
+
+impl<'t> Descent<'t> {
+    // ── primitives ─────────────────────────────────────────────────────────────────────────
+
+    fn mark(&self) -> Mark {
+        Mark {
+            pos: self.pos,
+            problems: self.problems.len(),
+        }
+    }
+
+    fn reset(&mut self, mark: Mark) {
+        self.furthest = self.furthest.max(self.pos);
+        self.pos = mark.pos;
+        self.problems.truncate(mark.problems);
+    }
+
+    /// Runs `rule`; on failure gives back what it consumed.
+    fn attempt<T>(&mut self, rule: impl FnOnce(&mut Self) -> Option<T>) -> Option<T> {
+        let mark = self.mark();
+        let result = rule(self);
+        if result.is_none() {
+            self.reset(mark);
+        }
+        result
+    }
+
+    /// `rule*` inside a non-atomic rule: whitespace before each repetition after the first,
+    /// given back when that repetition fails.
+    fn repeat(&mut self, mut rule: impl FnMut(&mut Self) -> bool) {
+        let mut first = true;
+        loop {
+            let mark = self.mark();
+            if !first {
+                self.ws();
+            }
+            first = false;
+            if !rule(self) {
+                self.reset(mark);
+                return;
+            }
+        }
+    }
+
+    /// The implicit whitespace of `~`.
+    fn ws(&mut self) {
+        while let Some(b' ' | b'\t') = self.bytes.get(self.pos) {
+            self.pos += 1;
+        }
+    }
+
+    fn peek(&self) -> Option<u8> {
+        self.bytes.get(self.pos).copied()
+    }
+
+    fn fail<T>(&mut self) -> Option<T> {
+        self.furthest = self.furthest.max(self.pos);
+        None
+    }
+
+    fn literal(&mut self, literal: &str) -> Option<()> {
+        if self.bytes[self.pos..].starts_with(literal.as_bytes()) {
+            self.pos += literal.len();
+            Some(())
+        } else {
+            self.fail()
+        }
+    }
+
+    fn byte(&mut self, byte: u8) -> Option<()> {
+        if self.peek() == Some(byte) {
+            self.pos += 1;
+            Some(())
+        } else {
+            self.fail()
+        }
+    }
+
+    /// `kw_WORD = @{ "WORD" ~ !wc }`.
+    fn keyword(&mut self, word: &str) -> Option<()> {
+        let end = self.pos + word.len();
+        if self.bytes[self.pos..].starts_with(word.as_bytes())
+            && !self.bytes.get(end).copied().is_some_and(is_wc)
+        {
+            self.pos = end;
+            Some(())
+        } else {
+            self.fail()
+        }
+    }
+
+    fn is_keyword(&self, word: &str) -> bool {
+        let end = self.pos + word.len();
+        self.bytes[self.pos..].starts_with(word.as_bytes())
+            && !self.bytes.get(end).copied().is_some_and(is_wc)
+    }
+
+    fn span_from(&self, start: usize) -> Span {
+        Span::new(start, self.pos)
+    }
+
+    /// `nl = _{ "\r"? ~ "\n" }`.
+    fn nl(&mut self) -> Option<()> {
+        let mark = self.mark();
+        if self.peek() == Some(b'\r') {
+            self.pos += 1;
+        }
+        self.ws();
+        if self.peek() == Some(b'\n') {
+            self.pos += 1;
+            Some(())
+        } else {
+            self.reset(mark);
+            self.fail()
+        }
+    }
+
+    /// `line_end = _{ nl | &EOI }`.
+    fn line_end(&mut self) -> Option<()> {
+        if self.pos == self.bytes.len() {
+            return Some(());
+        }
+        self.nl()
+    }
+
+    // ── words, names, literals ─────────────────────────────────────────────────────────────
+
+    /// `comment = @{ "#" ~ (!("\r" | "\n") ~ ANY)* }`.
+    fn comment(&mut self) -> Option<Comment> {
+        let start = self.pos;
+        self.byte(b'#')?;
+        let rest = &self.bytes[self.pos..];
+        let length = rest
+            .iter()
+            .position(|b| *b == b'\r' || *b == b'\n')
+            .unwrap_or(rest.len());
+        self.pos += length;
+        let text = &self.text[start + 1..self.pos];
+        Some(Comment {
+            text: text.trim_end().to_string(),
+            span: self.span_from(start),
+        })
+    }
+
+    /// `word = @{ (ASCII_ALPHA | "_") ~ wc* }`, as a span.
+    fn word_span(&mut self) -> Option<Span> {
+        let start = self.pos;
+        match self.peek() {
+            Some(b) if b.is_ascii_alphabetic() || b == b'_' => {}
+            _ => return self.fail(),
+        }
+        self.pos += 1;
+        while self.peek().is_some_and(is_wc) {
+            self.pos += 1;
+        }
+        Some(self.span_from(start))
+    }
+
+    fn name(&self, span: Span) -> Name {
+        Name {
+            text: self.text[span.start..span.end].to_string(),
+            span,
+        }
+    }
+
+    fn word(&mut self) -> Option<Name> {
+        let span = self.word_span()?;
+        Some(self.name(span))
+    }
+
+    /// `ident = @{ !reserved ~ word }`: a word that is not a reserved keyword.
+    fn ident(&mut self) -> Option<Name> {
+        let start = self.pos;
+        let span = self.word_span()?;
+        if is_reserved(&self.text[span.start..span.end]) {
+            self.pos = start;
+            return self.fail();
+        }
+        Some(self.name(span))
+    }
+
+    /// `cond_ref = @{ !(("and" | "or" | "not" | "help") ~ !wc) ~ word }`.
+    fn cond_ref(&mut self) -> Option<Name> {
+        if ["and", "or", "not", "help"]
+            .iter()
+            .any(|word| self.is_keyword(word))
+        {
+            return self.fail();
+        }
+        self.word()
+    }
+
+    fn digits(&mut self) -> bool {
+        let start = self.pos;
+        while self.peek().is_some_and(|b| b.is_ascii_digit()) {
+            self.pos += 1;
+        }
+        self.pos > start
+    }
+
+    /// `number`: `-`? digits, an optional fraction and exponent; its value.
+    fn number(&mut self) -> Option<f64> {
+        let start = self.pos;
+        if self.peek() == Some(b'-') {
+            self.pos += 1;
+        }
+        if !self.digits() {
+            self.pos = start;
+            return self.fail();
+        }
+        let before_fraction = self.pos;
+        if self.peek() == Some(b'.') {
+            self.pos += 1;
+            if !self.digits() {
+                self.pos = before_fraction;
+            }
+        }
+        let before_exponent = self.pos;
+        if let Some(b'e' | b'E') = self.peek() {
+            self.pos += 1;
+            if let Some(b'+' | b'-') = self.peek() {
+                self.pos += 1;
+            }
+            if !self.digits() {
+                self.pos = before_exponent;
+            }
+        }
+        let span = self.span_from(start);
+        let text = &self.text[start..self.pos];
+        match text.parse::<f64>() {
+            Ok(value) if value.is_finite() => Some(value),
+            _ => {
+                self.problems.push(
+                    Problem::error(
+                        codes::LITERAL,
+                        format!("the number `{text}` is out of range"),
+                    )
+                    .at(span, "too large")
+                    .help("write a number of at most about 1.8e308 in magnitude"),
+                );
+                Some(0.0)
+            }
+        }
+    }
+
+    /// `integer = @{ ASCII_DIGIT+ }`, a DOF count.
+    fn integer(&mut self) -> Option<usize> {
+        let start = self.pos;
+        if !self.digits() {
+            return self.fail();
+        }
+        let text = &self.text[start..self.pos];
+        match text.parse::<usize>() {
+            Ok(value) => Some(value),
+            Err(_) => {
+                self.problems.push(
+                    Problem::error(
+                        codes::LITERAL,
+                        format!("the count `{text}` is out of range"),
+                    )
+                    .at(self.span_from(start), "too large")
+                    .help("DOF counts are between 0 and 3"),
+                );
+                Some(0)
+            }
+        }
+    }
+
+    /// `unit`: the grammar's ordered alternatives, then `!wc`.
+    fn unit(&mut self) -> Option<Unit> {
+        let rest = &self.bytes[self.pos..];
+        let length = match rest.first() {
+            Some(b'N') => {
+                if rest[1..].starts_with(b"*m") {
+                    3
+                } else if rest[1..].starts_with("·m".as_bytes()) {
+                    1 + "·m".len()
+                } else if rest[1..].starts_with(b"m") {
+                    2
+                } else {
+                    1
+                }
+            }
+            Some(b'm') => {
+                if rest[1..].starts_with(b"m/s") {
+                    4
+                } else if rest[1..].starts_with(b"m") || rest[1..].starts_with(b"s") {
+                    2
+                } else if rest[1..].starts_with(b"/s") {
+                    3
+                } else {
+                    1
+                }
+            }
+            _ if rest.starts_with(b"deg") || rest.starts_with(b"rad") => {
+                if rest[3..].starts_with(b"/s") {
+                    5
+                } else {
+                    3
+                }
+            }
+            Some(b's') => 1,
+            _ => return self.fail(),
+        };
+        if rest.get(length).copied().is_some_and(is_wc) {
+            return self.fail();
+        }
+        let unit = Unit::from_symbol(&self.text[self.pos..self.pos + length]);
+        self.pos += length;
+        unit.or_else(|| self.fail())
+    }
+
+    /// `string = ${ "\"" ~ string_raw ~ "\"" }`, unescaped.
+    fn string(&mut self) -> Option<Text> {
+        let start = self.pos;
+        self.byte(b'"')?;
+        let mut value = String::new();
+        loop {
+            match self.peek() {
+                Some(b'"') => break,
+                Some(b'\\') => {
+                    let escaped = match self.bytes.get(self.pos + 1) {
+                        Some(b'"') => '"',
+                        Some(b'\\') => '\\',
+                        Some(b'n') => '\n',
+                        Some(b'r') => '\r',
+                        Some(b't') => '\t',
+                        _ => break,
+                    };
+                    value.push(escaped);
+                    self.pos += 2;
+                }
+                Some(b'\r' | b'\n') | None => break,
+                Some(_) => {
+                    let c = self.text[self.pos..].chars().next()?;
+                    value.push(c);
+                    self.pos += c.len_utf8();
+                }
+            }
+        }
+        if self.byte(b'"').is_none() {
+            self.pos = start;
+            return None;
+        }
+        Some(Text {
+            value,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `quantity = { number ~ unit? }`.
+    fn quantity(&mut self) -> Option<Quantity> {
+        let start = self.pos;
+        let value = self.number()?;
+        self.ws();
+        let unit = self.attempt(Self::unit);
+        Some(Quantity {
+            value,
+            unit,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `vector = { "[" ~ number ~ comma ~ number ~ comma ~ number ~ vector_end ~ unit? }`.
+    fn vector(&mut self) -> Option<VectorLit> {
+        self.attempt(|p| {
+            let start = p.pos;
+            p.byte(b'[')?;
+            let mut components = [0.0; 3];
+            for (index, component) in components.iter_mut().enumerate() {
+                if index > 0 {
+                    p.ws();
+                    p.byte(b',')?;
+                }
+                p.ws();
+                *component = p.number()?;
+            }
+            p.ws();
+            p.byte(b']')?;
+            p.ws();
+            let unit = p.attempt(Self::unit);
+            Some(VectorLit {
+                components,
+                unit,
+                span: p.span_from(start),
+            })
+        })
+    }
+
+    /// `vec_expr = _{ vector | ident }`.
+    fn vec_expr(&mut self) -> Option<Expr> {
+        if let Some(vector) = self.vector() {
+            return Some(Expr::Vector(vector));
+        }
+        self.ident().map(Expr::Ref)
+    }
+
+    /// `scalar = _{ quantity | ident }`.
+    fn scalar(&mut self) -> Option<Expr> {
+        if let Some(quantity) = self.attempt(Self::quantity) {
+            return Some(Expr::Quantity(quantity));
+        }
+        self.ident().map(Expr::Ref)
+    }
+
+    /// `value = _{ vector | quantity | string | ident }`.
+    fn value(&mut self) -> Option<Expr> {
+        if let Some(vector) = self.vector() {
+            return Some(Expr::Vector(vector));
+        }
+        if let Some(quantity) = self.attempt(Self::quantity) {
+            return Some(Expr::Quantity(quantity));
+        }
+        if let Some(text) = self.attempt(Self::string) {
+            return Some(Expr::Text(text));
+        }
+        self.ident().map(Expr::Ref)
+    }
+
+    /// `arrow = { "->" ~ ident }`: the target state.
+    fn arrow(&mut self) -> Option<Name> {
+        self.attempt(|p| {
+            p.literal("->")?;
+            p.ws();
+            p.ident()
+        })
+    }
+
+    // ── program ────────────────────────────────────────────────────────────────────────────
+
+    /// `program = { SOI ~ top_line* ~ EOI }`, `top_line = _{ blank | comment_line | top_item }`.
+    fn program(&mut self) -> Option<Program> {
+        self.ws();
+        let items = self.lines(Self::line_end, Self::item, false);
+        self.ws();
+        if self.pos != self.bytes.len() {
+            return self.fail();
+        }
+        Some(Program { items })
+    }
+
+    /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line.
+    fn line_of<T>(
+        &mut self,
+        end: fn(&mut Self) -> Option<()>,
+        item: impl FnOnce(&mut Self) -> Option<T>,
+        item_first: bool,
+    ) -> Option<LineKind<T>> {
+        let blank_or_comment = |p: &mut Self| {
+            if p.attempt(Self::nl).is_some() {
+                return Some(LineKind::Blank);
+            }
+            p.attempt(|p| {
+                let comment = p.comment()?;
+                p.ws();
+                p.line_end()?;
+                Some(LineKind::Comment(comment))
+            })
+        };
+        if !item_first {
+            if let Some(line) = blank_or_comment(self) {
+                return Some(line);
+            }
+        }
+        let found = self.attempt(|p| {
+            let item = item(p)?;
+            p.ws();
+            let trailing = p.attempt(Self::comment);
+            p.ws();
+            end(p)?;
+            Some(LineKind::Item(item, trailing))
+        });
+        if found.is_some() || !item_first {
+            return found;
+        }
+        blank_or_comment(self)
+    }
+
+    fn item(&mut self) -> Option<Item> {
+        match self.peek()? {
+            b's' if self.is_keyword("scene") => self.attempt(Self::scene).map(Item::Scene),
+            b's' if self.is_keyword("state") => self.attempt(Self::state).map(Item::State),
+            b's' if self.is_keyword("skill") => self.attempt(Self::skill).map(Item::Skill),
+            b'h' if self.is_keyword("hold") => self.attempt(Self::hold).map(Item::Hold),
+            b't' if self.is_keyword("task") => self.attempt(Self::task).map(Item::Task),
+            _ => self.fail(),
+        }
+    }
+
+    fn scene(&mut self) -> Option<SceneDecl> {
+        let start = self.pos;
+        self.keyword("scene")?;
+        self.ws();
+        let path = self.string()?;
+        Some(SceneDecl {
+            path,
+            span: self.span_from(start),
+        })
+    }
+
+    fn hold(&mut self) -> Option<HoldDecl> {
+        let start = self.pos;
+        self.keyword("hold")?;
+        self.ws();
+        let held = self.ident()?;
+        self.ws();
+        self.keyword("in")?;
+        self.ws();
+        let environment = self.ident()?;
+        Some(HoldDecl {
+            held,
+            environment,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `state_decl = { kw_state ~ ident ~ "=" ~ kw_pose ~ vector ~ rot_part? ~ expect_part? }`.
+    fn state(&mut self) -> Option<StateDecl> {
+        let start = self.pos;
+        self.keyword("state")?;
+        self.ws();
+        let name = self.ident()?;
+        self.ws();
+        self.byte(b'=')?;
+        self.ws();
+        self.keyword("pose")?;
+        self.ws();
+        let position = self.vector()?;
+        self.ws();
+        let rotation = self.attempt(|p| {
+            p.keyword("rot")?;
+            p.ws();
+            p.vector()
+        });
+        self.ws();
+        let expect = self.attempt(Self::expect);
+        Some(StateDecl {
+            name,
+            position,
+            rotation,
+            expect,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `WORD ( integer , integer … )` with `count` integers.
+    fn counts<const N: usize>(&mut self, word: &str) -> Option<[usize; N]> {
+        self.attempt(|p| {
+            p.keyword(word)?;
+            p.ws();
+            p.byte(b'(')?;
+            let mut values = [0; N];
+            for (index, value) in values.iter_mut().enumerate() {
+                p.ws();
+                if index > 0 {
+                    p.byte(b',')?;
+                    p.ws();
+                }
+                *value = p.integer()?;
+            }
+            p.ws();
+            p.byte(b')')?;
+            Some(values)
+        })
+    }
+
+    /// `expect_part = { kw_expect ~ t_triple ~ r_triple ~ restricted_pair? ~ singular_pair? }`.
+    fn expect(&mut self) -> Option<ExpectedIndices> {
+        let start = self.pos;
+        self.keyword("expect")?;
+        self.ws();
+        let translation = self.counts::<3>("t")?;
+        self.ws();
+        let rotation = self.counts::<3>("r")?;
+        self.ws();
+        let restricted = self.counts::<2>("restricted");
+        self.ws();
+        let singular = self.counts::<2>("singular");
+        Some(ExpectedIndices {
+            translation,
+            rotation,
+            restricted,
+            singular,
+            span: self.span_from(start),
+        })
+    }
+
+    // ── skills ─────────────────────────────────────────────────────────────────────────────
+
+    /// `skill_decl = { kw_skill ~ ident ~ "(" ~ param_list? ~ ")" ~ skill_header? ~ "{" ~
+    /// open_comment? ~ nl ~ stmt_line* ~ block_close }`.
+    fn skill(&mut self) -> Option<SkillDecl> {
+        let start = self.pos;
+        self.keyword("skill")?;
+        self.ws();
+        let name = self.ident()?;
+        self.ws();
+        self.byte(b'(')?;
+        self.ws();
+        let params = self.attempt(Self::params).unwrap_or_default();
+        self.ws();
+        self.byte(b')')?;
+        self.ws();
+        let (header_comment, contracts) = self
+            .attempt(Self::skill_header)
+            .unwrap_or((None, Block::default()));
+        self.ws();
+        let (open_comment, body) = self.block_after_brace()?;
+        Some(SkillDecl {
+            name,
+            params,
+            header_comment,
+            contracts,
+            open_comment,
+            body,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `param_list = { param ~ ("," ~ param)* }`.
+    fn params(&mut self) -> Option<Vec<Param>> {
+        let mut params = vec![self.param()?];
+        self.ws();
+        self.repeat(|p| {
+            p.attempt(|p| {
+                p.byte(b',')?;
+                p.ws();
+                p.param()
+            })
+            .map(|param| params.push(param))
+            .is_some()
+        });
+        Some(params)
+    }
+
+    /// `param = { word ~ ":" ~ word ~ ("=" ~ default)? }`.
+    fn param(&mut self) -> Option<Param> {
+        let start = self.pos;
+        let name = self.word()?;
+        self.ws();
+        self.byte(b':')?;
+        self.ws();
+        let ty = self.word()?;
+        self.ws();
+        let default = self.attempt(|p| {
+            p.byte(b'=')?;
+            p.ws();
+            p.default()
+        });
+        Some(Param {
+            name,
+            ty,
+            default,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `default = { vector | quantity | string | condition }`; a bare name is a reference.
+    fn default(&mut self) -> Option<Expr> {
+        if let Some(vector) = self.vector() {
+            return Some(Expr::Vector(vector));
+        }
+        if let Some(quantity) = self.attempt(Self::quantity) {
+            return Some(Expr::Quantity(quantity));
+        }
+        if let Some(text) = self.attempt(Self::string) {
+            return Some(Expr::Text(text));
+        }
+        Some(match self.condition()? {
+            Condition::Ref(name) => Expr::Ref(name),
+            condition => Expr::Condition(Box::new(condition)),
+        })
+    }
+
+    /// `skill_header = { header_comment? ~ nl ~ contract_line* }`.
+    fn skill_header(&mut self) -> Option<(Option<Comment>, Block<Contract>)> {
+        let header_comment = self.attempt(Self::comment);
+        self.ws();
+        self.nl()?;
+        self.ws();
+        let contracts = self.lines(Self::nl, Self::contract, false);
+        Some((header_comment, contracts))
+    }
+
+    /// `contract = { (kw_requires | kw_ensures) ~ predicate ~ (kw_help ~ string)? }`.
+    fn contract(&mut self) -> Option<Contract> {
+        let start = self.pos;
+        let kind = if self.keyword("requires").is_some() {
+            ContractKind::Requires
+        } else {
+            self.keyword("ensures")?;
+            ContractKind::Ensures
+        };
+        self.ws();
+        let predicate = self.predicate()?;
+        self.ws();
+        let help = self.attempt(|p| {
+            p.keyword("help")?;
+            p.ws();
+            p.string()
+        });
+        Some(Contract {
+            kind,
+            predicate,
+            help,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `predicate = { pred_and ~ (kw_or ~ pred_and)* }`.
+    fn predicate(&mut self) -> Option<Predicate> {
+        self.logic(true)
+    }
+
+    /// `kw_not*`: the start of each `not`, with the limit on their number.
+    fn nots(&mut self) -> Vec<usize> {
+        let mut nots = Vec::new();
+        self.repeat(|p| {
+            let start = p.pos;
+            p.keyword("not").map(|()| nots.push(start)).is_some()
+        });
+        if nots.len() > MAX_NESTING {
+            let start = nots[MAX_NESTING];
+            self.problems.push(
+                Problem::error(
+                    codes::NESTING,
+                    format!("more than {MAX_NESTING} `not`s in a row"),
+                )
+                .at(Span::new(start, start + 3), "this `not` is one too many")
+                .help("`not not x` is `x`: remove the `not`s in pairs"),
+            );
+        }
+        nots
+    }
+
+    /// `pred_atom = _{ "(" ~ predicate ~ ")" | pred_transition | pred_call | pred_ref }`.
+    fn pred_atom(&mut self) -> Option<Predicate> {
+        if let Some(inner) = self.attempt(Self::parenthesized) {
+            return Some(inner);
+        }
+        if let Some(transition) = self.attempt(Self::pred_transition) {
+            return Some(transition);
+        }
+        if let Some(call) = self.attempt(Self::pred_call) {
+            return Some(call);
+        }
+        self.cond_ref().map(Predicate::Flag)
+    }
+
+    /// `pred_transition = { kw_transition ~ "(" ~ word ~ ":" ~ word ~ "->" ~ word ~ ")" }`.
+    fn pred_transition(&mut self) -> Option<Predicate> {
+        let start = self.pos;
+        self.keyword("transition")?;
+        self.ws();
+        self.byte(b'(')?;
+        self.ws();
+        let component = self.word()?;
+        self.ws();
+        self.byte(b':')?;
+        self.ws();
+        let from = self.word()?;
+        self.ws();
+        self.literal("->")?;
+        self.ws();
+        let to = self.word()?;
+        self.ws();
+        self.byte(b')')?;
+        Some(Predicate::Transition {
+            component,
+            from,
+            to,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `pred_call = { word ~ "(" ~ (pred_arg ~ ("," ~ pred_arg)*)? ~ ")" }`.
+    fn pred_call(&mut self) -> Option<Predicate> {
+        let start = self.pos;
+        let name = self.word()?;
+        self.ws();
+        self.byte(b'(')?;
+        self.ws();
+        let mut args = Vec::new();
+        if let Some(first) = self.attempt(Self::pred_arg) {
+            args.push(first);
+            self.ws();
+            self.repeat(|p| {
+                p.attempt(|p| {
+                    p.byte(b',')?;
+                    p.ws();
+                    p.pred_arg()
+                })
+                .map(|arg| args.push(arg))
+                .is_some()
+            });
+        }
+        self.ws();
+        self.byte(b')')?;
+        Some(Predicate::Call {
+            name,
+            args,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `pred_arg = _{ vector | quantity | ident }`.
+    fn pred_arg(&mut self) -> Option<Expr> {
+        if let Some(vector) = self.vector() {
+            return Some(Expr::Vector(vector));
+        }
+        self.scalar()
+    }
+
+    // ── tasks ──────────────────────────────────────────────────────────────────────────────
+
+    /// `LINE*`: the lines of a block, each an item ending in `end`, a blank line or a comment
+    /// line (`item_first`: the grammar tries the item before the other two).
+    fn lines<T>(
+        &mut self,
+        end: fn(&mut Self) -> Option<()>,
+        item: fn(&mut Self) -> Option<T>,
+        item_first: bool,
+    ) -> Block<T> {
+        let mut lines = Lines::new();
+        self.repeat(|p| match p.line_of(end, item, item_first) {
+            Some(LineKind::Item(item, trailing)) => {
+                lines.line(item, trailing);
+                true
+            }
+            Some(LineKind::Blank) => {
+                lines.blank();
+                true
+            }
+            Some(LineKind::Comment(comment)) => {
+                lines.comment(comment);
+                true
+            }
+            None => false,
+        });
+        lines.finish()
+    }
+
+    /// `"{" ~ open_comment? ~ nl ~ LINE* ~ block_close` (tasks, skills, `recover`,
+    /// `on error`).
+    fn braced<T>(
+        &mut self,
+        item: fn(&mut Self) -> Option<T>,
+    ) -> Option<(Option<Comment>, Block<T>)> {
+        self.byte(b'{')?;
+        self.ws();
+        let open_comment = self.attempt(Self::comment);
+        self.ws();
+        self.nl()?;
+        self.ws();
+        let body = self.lines(Self::line_end, item, true);
+        self.ws();
+        self.byte(b'}')?;
+        Some((open_comment, body))
+    }
+
+    /// A block of statements: skills, `recover`, `on error`.
+    fn block_after_brace(&mut self) -> Option<(Option<Comment>, Block<Statement>)> {
+        self.braced(Self::statement)
+    }
+
+    /// `task_decl = { kw_task ~ ident ~ kw_from ~ ident ~ "{" ~ open_comment? ~ nl ~
+    /// task_line* ~ block_close }`.
+    fn task(&mut self) -> Option<TaskDecl> {
+        let start = self.pos;
+        self.keyword("task")?;
+        self.ws();
+        let name = self.ident()?;
+        self.ws();
+        self.keyword("from")?;
+        self.ws();
+        let from = self.ident()?;
+        self.ws();
+        let (open_comment, body) = self.braced(Self::task_item)?;
+        Some(TaskDecl {
+            name,
+            from,
+            open_comment,
+            body,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `statement | guard | on_error`.
+    fn task_item(&mut self) -> Option<TaskItem> {
+        if let Some(statement) = self.attempt(Self::statement) {
+            return Some(TaskItem::Statement(statement));
+        }
+        if let Some(guard) = self.attempt(Self::guard) {
+            return Some(TaskItem::Guard(guard));
+        }
+        self.attempt(Self::on_error).map(TaskItem::OnError)
+    }
+
+    /// `guard = { kw_guard ~ condition ~ guard_arrow ~ (guard_abort | guard_recover) }`.
+    fn guard(&mut self) -> Option<Guard> {
+        let start = self.pos;
+        self.keyword("guard")?;
+        self.ws();
+        let condition = self.condition()?;
+        self.ws();
+        self.literal("=>")?;
+        self.ws();
+        let action = if let Some(message) = self.attempt(|p| {
+            p.keyword("abort")?;
+            p.ws();
+            p.string()
+        }) {
+            GuardAction::Abort(message)
+        } else {
+            self.attempt(|p| {
+                p.keyword("recover")?;
+                p.ws();
+                let (open_comment, body) = p.block_after_brace()?;
+                Some(GuardAction::Recover { open_comment, body })
+            })?
+        };
+        Some(Guard {
+            condition,
+            action,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `on_error = { kw_on ~ kw_error ~ "{" ~ open_comment? ~ nl ~ stmt_line* ~ block_close }`.
+    fn on_error(&mut self) -> Option<OnError> {
+        let start = self.pos;
+        self.keyword("on")?;
+        self.ws();
+        self.keyword("error")?;
+        self.ws();
+        let (open_comment, body) = self.block_after_brace()?;
+        Some(OnError {
+            open_comment,
+            body,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `statement = _{ call_stmt | motion_stmt | abort_stmt }`.
+    fn statement(&mut self) -> Option<Statement> {
+        if let Some(call) = self.attempt(Self::call) {
+            return Some(Statement::Call(call));
+        }
+        if let Some(motion) = self.attempt(Self::motion) {
+            return Some(Statement::Motion(motion));
+        }
+        self.attempt(|p| {
+            let start = p.pos;
+            p.keyword("abort")?;
+            p.ws();
+            let message = p.string()?;
+            Some(Statement::Abort(message, p.span_from(start)))
+        })
+    }
+
+    /// `call_stmt = { ident ~ named_arg* ~ flag? ~ until_clause? ~ arrow? }`.
+    fn call(&mut self) -> Option<Call> {
+        let start = self.pos;
+        let name = self.ident()?;
+        self.ws();
+        let mut args = Vec::new();
+        self.repeat(|p| {
+            p.attempt(|p| {
+                if p.is_keyword("until") {
+                    return p.fail();
+                }
+                let arg_start = p.pos;
+                let name = p.word()?;
+                p.ws();
+                let value = p.value()?;
+                Some(Arg {
+                    name,
+                    value,
+                    span: p.span_from(arg_start),
+                })
+            })
+            .map(|arg| args.push(arg))
+            .is_some()
+        });
+        self.ws();
+        let flag = if self.is_keyword("until") {
+            None
+        } else {
+            self.attempt(Self::word)
+        };
+        self.ws();
+        let until = self.attempt(Self::until);
+        self.ws();
+        let target = self.arrow();
+        Some(Call {
+            name,
+            args,
+            flag,
+            until,
+            target,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `until_clause = { kw_until ~ condition }`.
+    fn until(&mut self) -> Option<Condition> {
+        self.keyword("until")?;
+        self.ws();
+        self.condition()
+    }
+
+    /// `motion_stmt = { kw_motion ~ component ~ ("," ~ component)* ~ until_clause? ~
+    /// precise_clause? ~ arrow? }`.
+    fn motion(&mut self) -> Option<Motion> {
+        let start = self.pos;
+        self.keyword("motion")?;
+        self.ws();
+        let mut components = vec![self.component()?];
+        self.ws();
+        self.repeat(|p| {
+            p.attempt(|p| {
+                p.byte(b',')?;
+                p.ws();
+                p.component()
+            })
+            .map(|component| components.push(component))
+            .is_some()
+        });
+        self.ws();
+        let until = self.attempt(Self::until);
+        self.ws();
+        let precise = self.attempt(|p| {
+            let start = p.pos;
+            p.keyword("precise")?;
+            p.ws();
+            let condition = p.attempt(|p| {
+                p.keyword("if")?;
+                p.ws();
+                p.word()
+            });
+            Some(Precise {
+                condition,
+                span: p.span_from(start),
+            })
+        });
+        self.ws();
+        let target = self.arrow();
+        Some(Motion {
+            components,
+            until,
+            precise,
+            target,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `component = _{ c_translate | c_rotate | c_press | c_displace | c_turn }`.
+    fn component(&mut self) -> Option<Component> {
+        self.attempt(|p| {
+            let start = p.pos;
+            let keyword = ["translate", "rotate", "press", "displace", "turn"]
+                .into_iter()
+                .find(|word| p.is_keyword(word));
+            let Some(keyword) = keyword else {
+                return p.fail();
+            };
+            p.keyword(keyword)?;
+            p.ws();
+            let first = p.vec_expr()?;
+            p.ws();
+            let about = |p: &mut Self| -> Option<Expr> {
+                p.keyword("about")?;
+                p.ws();
+                let centre = p.vec_expr()?;
+                p.ws();
+                Some(centre)
+            };
+            let at = |p: &mut Self| -> Option<Expr> {
+                p.keyword("at")?;
+                p.ws();
+                p.scalar()
+            };
+            Some(match keyword {
+                "translate" => {
+                    let speed = at(p)?;
+                    Component::Translate {
+                        dir: first,
+                        speed,
+                        span: p.span_from(start),
+                    }
+                }
+                "displace" => {
+                    let speed = at(p)?;
+                    Component::Displace {
+                        by: first,
+                        speed,
+                        span: p.span_from(start),
+                    }
+                }
+                "press" => {
+                    p.keyword("with")?;
+                    p.ws();
+                    let force = p.scalar()?;
+                    Component::Press {
+                        dir: first,
+                        force,
+                        span: p.span_from(start),
+                    }
+                }
+                "rotate" => {
+                    let centre = about(p)?;
+                    let speed = at(p)?;
+                    Component::Rotate {
+                        axis: first,
+                        centre,
+                        speed,
+                        span: p.span_from(start),
+                    }
+                }
+                _ => {
+                    let centre = about(p)?;
+                    let speed = at(p)?;
+                    Component::Turn {
+                        rotation: first,
+                        centre,
+                        speed,
+                        span: p.span_from(start),
+                    }
+                }
+            })
+        })
+    }
+
+    // ── conditions ─────────────────────────────────────────────────────────────────────────
+
+    /// `condition = { cond_and ~ (kw_or ~ cond_and)* }`.
+    fn condition(&mut self) -> Option<Condition> {
+        self.logic(true)
+    }
+
+    /// `OPERAND ~ (kw_or ~ OPERAND)*` (`or` true: `condition`, `predicate`) or
+    /// `OPERAND ~ (kw_and ~ OPERAND)*` (`cond_and`, `pred_and`); one operand stands alone.
+    fn logic<L: Logic>(&mut self, or: bool) -> Option<L> {
+        let start = self.pos;
+        let operand = |p: &mut Self| if or { p.logic(false) } else { p.logic_not() };
+        let first = operand(self)?;
+        self.ws();
+        let keyword = if or { "or" } else { "and" };
+        let mut operands: Vec<L> = Vec::new();
+        self.repeat(|p| {
+            p.attempt(|p| {
+                p.keyword(keyword)?;
+                p.ws();
+                operand(p)
+            })
+            .map(|next| operands.push(next))
+            .is_some()
+        });
+        if operands.is_empty() {
+            return Some(first);
+        }
+        operands.insert(0, first);
+        Some(L::combine(or, operands, self.span_from(start)))
+    }
+
+    /// `kw_not* ~ ATOM` (`cond_not`, `pred_not`).
+    fn logic_not<L: Logic>(&mut self) -> Option<L> {
+        let nots = self.nots();
+        self.ws();
+        let mut inner = L::atom(self)?;
+        let end = self.pos;
+        for start in nots.into_iter().rev().take(MAX_NESTING) {
+            inner = L::not(inner, Span::new(start, end));
+        }
+        Some(inner)
+    }
+
+    /// `"(" ~ INNER ~ ")"`, the first alternative of `cond_atom` and `pred_atom`.
+    fn parenthesized<L: Logic>(&mut self) -> Option<L> {
+        self.byte(b'(')?;
+        self.ws();
+        let inner = self.logic(true)?;
+        self.ws();
+        self.byte(b')')?;
+        Some(inner)
+    }
+
+    /// `cond_atom = _{ "(" ~ condition ~ ")" | comparison | cond_name }`.
+    fn cond_atom(&mut self) -> Option<Condition> {
+        if let Some(inner) = self.attempt(Self::parenthesized) {
+            return Some(inner);
+        }
+        if let Some(comparison) = self.attempt(Self::comparison) {
+            return Some(Condition::Compare(comparison));
+        }
+        self.cond_ref().map(Condition::Ref)
+    }
+
+    /// `comparison = { measure ~ cmp_op ~ scalar }`.
+    fn comparison(&mut self) -> Option<Comparison> {
+        let start = self.pos;
+        let measure = self.measure()?;
+        self.ws();
+        let op = self.compare_op()?;
+        self.ws();
+        let value = self.scalar()?;
+        Some(Comparison {
+            measure,
+            op,
+            value,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `measure = { m_force | m_torque | m_contacts | m_distance | m_angle | m_time }`.
+    fn measure(&mut self) -> Option<Measure> {
+        let start = self.pos;
+        for (word, along) in [("force", "along"), ("torque", "about")] {
+            if self.keyword(word).is_some() {
+                self.ws();
+                let direction = self.attempt(|p| {
+                    p.keyword(along)?;
+                    p.ws();
+                    p.vec_expr()
+                });
+                let span = self.span_from(start);
+                return Some(if word == "force" {
+                    Measure::Force {
+                        along: direction,
+                        span,
+                    }
+                } else {
+                    Measure::Torque {
+                        about: direction,
+                        span,
+                    }
+                });
+            }
+        }
+        for (word, make) in [
+            ("contacts", Measure::Contacts as fn(Span) -> Measure),
+            ("distance", Measure::Distance),
+            ("angle", Measure::Angle),
+            ("time", Measure::Time),
+        ] {
+            if self.keyword(word).is_some() {
+                return Some(make(self.span_from(start)));
+            }
+        }
+        self.fail()
+    }
+
+    /// `cmp_op = @{ "<=" | ">=" | "==" | "!=" | "<" | ">" }`.
+    fn compare_op(&mut self) -> Option<CompareOp> {
+        for (symbol, op) in [
+            ("<=", CompareOp::LessEqual),
+            (">=", CompareOp::GreaterEqual),
+            ("==", CompareOp::Equal),
+            ("!=", CompareOp::NotEqual),
+            ("<", CompareOp::Less),
+            (">", CompareOp::Greater),
+        ] {
+            if self.bytes[self.pos..].starts_with(symbol.as_bytes()) {
+                self.pos += symbol.len();
+                return Some(op);
+            }
+        }
+        self.fail()
+    }
+}
