@@ -5,13 +5,13 @@
 pub mod contracts;
 pub mod facts;
 mod geometry;
+mod names;
 mod replay;
 pub mod scene;
 mod skills;
 
 pub mod types;
 
-use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::lang::ast::*;
@@ -27,6 +27,7 @@ pub use replay::state_pose;
 pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, SceneInfo};
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
+use names::{NameMap, NameSet};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
@@ -185,7 +186,7 @@ pub fn check_parsed(
     check_header(&mut sink, program, scene);
 
     // States.
-    let mut states: HashMap<&str, &StateDecl> = HashMap::new();
+    let mut states: NameMap<&str, &StateDecl> = NameMap::default();
     let mut state_order: Vec<&StateDecl> = Vec::new();
     for state in program.states() {
         if states.contains_key(state.name.text.as_str()) {
@@ -203,7 +204,7 @@ pub fn check_parsed(
         state_order.push(state);
         check_state(&mut sink, state);
     }
-    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
 
     // Skills: the stdlib's and the program's.
     let mut own: Vec<SkillInfo> = Vec::new();
@@ -234,8 +235,8 @@ pub fn check_parsed(
         registry: &registry,
         states: Some(&state_names),
     };
-    let mut task_names = HashSet::new();
-    let mut used: HashSet<&str> = HashSet::new();
+    let mut task_names = NameSet::default();
+    let mut used: NameSet<&str> = NameSet::default();
     for task in program.tasks() {
         if !task_names.insert(task.name.text.as_str()) {
             sink.push(
@@ -294,11 +295,11 @@ pub fn check_task_against(
         file,
         problems: &mut problems,
     };
-    let states: HashMap<&str, &StateDecl> = program
+    let states: NameMap<&str, &StateDecl> = program
         .states()
         .map(|state| (state.name.text.as_str(), state))
         .collect();
-    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
     let own: Vec<SkillInfo> = program
         .skills()
         .map(|decl| SkillInfo::new(decl, program_file, false))
@@ -311,7 +312,7 @@ pub fn check_task_against(
     if !state_names.contains(&task.from.text) {
         sink.push(unknown_state(&task.from, &state_names));
     }
-    check_task(&mut sink, &context, task, &mut HashSet::new());
+    check_task(&mut sink, &context, task, &mut NameSet::default());
     let mut replay = Replay::new(sink, &registry, states, geometry);
     replay.requires_without_target = true;
     replay.task(task);
@@ -475,10 +476,10 @@ fn check_task<'p>(
     sink: &mut Sink,
     context: &StatementContext,
     task: &'p TaskDecl,
-    used: &mut HashSet<&'p str>,
+    used: &mut NameSet<&'p str>,
 ) {
     let mut handlers = Vec::new();
-    let mark = |statement: &'p Statement, used: &mut HashSet<&'p str>| {
+    let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
         if let Some(target) = statement.target() {
             used.insert(&target.text);
         }

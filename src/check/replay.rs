@@ -2,7 +2,6 @@
 //! effective `until` condition compared with the task's guards, statements that can never run,
 //! and the DOF replay (docs/language.md) (contracts evaluated on the source and target states).
 
-use std::collections::HashMap;
 use std::rc::Rc;
 
 use crate::geom::{na, Pose, Vector};
@@ -13,6 +12,7 @@ use crate::lang::units::Dimension;
 
 use super::contracts::{self, describe_indices, num, NamedFacts, Values};
 use super::facts::{StateFacts, StateGeometry};
+use super::names::NameMap;
 use super::skills::{Registry, SkillInfo};
 use super::types::{is_magnitude, Sink};
 
@@ -404,20 +404,20 @@ fn flatten_and<'c>(condition: &'c Condition, out: &mut Vec<&'c Condition>) {
 pub struct Replay<'a, 's, 'g> {
     pub sink: Sink<'s>,
     pub registry: &'a Registry<'a>,
-    pub states: HashMap<&'a str, &'a StateDecl>,
+    pub states: NameMap<&'a str, &'a StateDecl>,
     /// `None` when no geometry is available: the DOF replay is skipped.
     pub geometry: Option<&'g mut dyn StateGeometry>,
     /// Check the `requires` contracts of a call without `-> target` on its source state (the
     /// REPL's ad-hoc statements); `apo check` checks contracts only between two states.
     pub requires_without_target: bool,
-    facts: HashMap<String, Option<Rc<StateFacts>>>,
+    facts: NameMap<String, Option<Rc<StateFacts>>>,
 }
 
 impl<'a, 's, 'g> Replay<'a, 's, 'g> {
     pub fn new(
         sink: Sink<'s>,
         registry: &'a Registry<'a>,
-        states: HashMap<&'a str, &'a StateDecl>,
+        states: NameMap<&'a str, &'a StateDecl>,
         geometry: Option<&'g mut dyn StateGeometry>,
     ) -> Replay<'a, 's, 'g> {
         Replay {
@@ -426,7 +426,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             states,
             geometry,
             requires_without_target: false,
-            facts: HashMap::new(),
+            facts: NameMap::default(),
         }
     }
 

@@ -1,7 +1,6 @@
 //! Skills: the embedded stdlib, the registry of callable skills, and the checks of skill
 //! declarations, calls, motions and statements (names, arity, types, units).
 
-use std::collections::{HashMap, HashSet};
 use std::sync::OnceLock;
 
 use crate::lang::ast::*;
@@ -10,6 +9,7 @@ use crate::lang::parse;
 use crate::lang::units::Dimension;
 
 use super::contracts;
+use super::names::{NameMap, NameSet};
 use super::types::{
     check_condition, check_positive, check_value, ParamInfo, Scope, Sink, Type, TYPE_NAMES,
 };
@@ -117,13 +117,13 @@ pub fn stdlib() -> &'static Stdlib {
 
 /// The skills a program can call, by name.
 pub struct Registry<'a> {
-    by_name: HashMap<&'a str, &'a SkillInfo>,
+    by_name: NameMap<&'a str, &'a SkillInfo>,
     names: Vec<&'a str>,
 }
 
 impl<'a> Registry<'a> {
     pub fn new(skills: impl Iterator<Item = &'a SkillInfo>) -> Registry<'a> {
-        let mut by_name = HashMap::new();
+        let mut by_name = NameMap::default();
         let mut names = Vec::new();
         for skill in skills {
             if by_name.insert(skill.name.as_str(), skill).is_none() {
@@ -141,13 +141,13 @@ impl<'a> Registry<'a> {
 pub struct StatementContext<'a> {
     pub registry: &'a Registry<'a>,
     /// The program's state names (`None` in a skill body, where `-> state` is not allowed).
-    pub states: Option<&'a HashSet<String>>,
+    pub states: Option<&'a NameSet<String>>,
 }
 
 /// Checks a skill declaration: parameters, defaults, contracts and body.
 pub fn check_skill_decl(sink: &mut Sink, skill: &SkillInfo, registry: &Registry) {
     let decl = &skill.decl;
-    let mut seen = HashSet::new();
+    let mut seen = NameSet::default();
     for param in &decl.params {
         if !seen.insert(param.name.text.as_str()) {
             sink.push(
@@ -246,7 +246,7 @@ fn check_target(sink: &mut Sink, context: &StatementContext, target: &Option<Nam
     }
 }
 
-pub fn unknown_state(name: &Name, states: &HashSet<String>) -> Problem {
+pub fn unknown_state(name: &Name, states: &NameSet<String>) -> Problem {
     let mut names: Vec<&str> = states.iter().map(String::as_str).collect();
     names.sort_unstable();
     Problem::error(codes::NAME, format!("unknown state `{}`", name.text))
@@ -293,7 +293,7 @@ pub fn check_call<'a>(
         return None;
     };
     let param_names = || skill.params.iter().map(|param| param.name.as_str());
-    let mut given: HashSet<&str> = HashSet::new();
+    let mut given: NameSet<&str> = NameSet::default();
     for arg in &call.args {
         if !given.insert(arg.name.text.as_str()) {
             sink.push(
@@ -537,7 +537,7 @@ pub fn check_motion(sink: &mut Sink, scope: Scope, context: &StatementContext, m
 
 /// Reports skills that call themselves, directly or through others (they never finish).
 pub fn check_recursion(sink: &mut Sink, skills: &[&SkillInfo]) {
-    let local: HashMap<&str, &SkillInfo> = skills
+    let local: NameMap<&str, &SkillInfo> = skills
         .iter()
         .map(|skill| (skill.name.as_str(), *skill))
         .collect();
@@ -546,7 +546,7 @@ pub fn check_recursion(sink: &mut Sink, skills: &[&SkillInfo]) {
         let mut stack: Vec<(&str, Span)> = calls_of(skill)
             .map(|call| (call.name.text.as_str(), call.name.span))
             .collect();
-        let mut visited = HashSet::new();
+        let mut visited = NameSet::default();
         while let Some((name, first_span)) = stack.pop() {
             if name == skill.name {
                 sink.push(

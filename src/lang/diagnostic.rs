@@ -14,23 +14,21 @@ use super::ast::Span;
 /// A source text with its file name, shared by the problems that point into it.
 #[derive(Debug, Clone)]
 pub struct SourceFile {
-    inner: Arc<NamedSource<String>>,
-    text: Arc<str>,
+    inner: Arc<NamedSource<Arc<str>>>,
 }
 
 impl SourceFile {
-    pub fn new(name: impl AsRef<str>, text: impl Into<String>) -> SourceFile {
-        let text: String = text.into();
+    /// The text is kept once, shared by every problem that points into it.
+    pub fn new(name: impl AsRef<str>, text: impl Into<Arc<str>>) -> SourceFile {
         SourceFile {
-            text: Arc::from(text.as_str()),
-            inner: Arc::new(NamedSource::new(name.as_ref(), text)),
+            inner: Arc::new(NamedSource::new(name.as_ref(), text.into())),
         }
     }
     pub fn name(&self) -> &str {
         self.inner.name()
     }
     pub fn text(&self) -> &str {
-        &self.text
+        self.inner.inner()
     }
 }
 
