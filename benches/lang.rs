@@ -1,5 +1,7 @@
 //! Parse + check of a generated 1 000-statement program, with cached hand-written facts so that
-//! the language side is measured (the editor's budget: 1 ms of language work; BENCHMARKS.md).
+//! the language side is measured (the editor's budget: 1 ms of language work; BENCHMARKS.md);
+//! and the language server's handling of an edit of a 980-statement program on the real
+//! recording's geometry (its budget: diagnostics within 20 ms).
 
 use std::hint::black_box;
 
@@ -8,7 +10,10 @@ use apo::check::{
 };
 use apo::geom::{na, Point, Pose, Vector};
 use apo::lang::{parse, SourceFile};
+use apo::lsp::diagnostics::{convert, Target};
+use apo::lsp::workspace::{SceneCache, Workspace};
 use criterion::{criterion_group, criterion_main, Criterion};
+use std::str::FromStr;
 
 fn facts(free: bool) -> StateFacts {
     let contacts = if free {
@@ -104,5 +109,84 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// The peg-in-hole program (real recording's geometry) with its task repeated to 980
+/// statements, as a document of the language server.
+fn server_program() -> (String, String) {
+    let path = std::fs::canonicalize("examples/peg_in_hole.skill").unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let task_start = text.find("task insert").unwrap();
+    let (head, task) = text.split_at(task_start);
+    let mut program = head.to_string();
+    for i in 0..140 {
+        program.push_str(&task.replacen("task insert", &format!("task insert_{i}"), 1));
+        program.push('\n');
+    }
+    (format!("file://{}", path.display()), program)
+}
+
+/// An edit as the server handles it: apply it, check the text with the cached scene and
+/// state analyses, convert the problems into the protocol's diagnostics.
+fn server_edit(c: &mut Criterion) {
+    let (uri, text) = server_program();
+    let uri = lsp_types::Uri::from_str(&uri).unwrap();
+    let mut workspace = Workspace::new(SceneCache::new(None));
+    let opened = workspace.open(uri.clone(), text.clone());
+    assert!(!opened.report.has_errors(), "{}", opened.report.render());
+    let statements = text.matches(" -> ").count();
+    assert!(statements >= 980, "{statements} statements");
+    let publish = |workspace: &mut Workspace, edit: &dyn Fn(&mut String)| {
+        let document = workspace.edit(&uri, edit).unwrap();
+        let name = document.path.display().to_string();
+        let target = Target {
+            uri: &uri,
+            name: &name,
+            text: &document.text,
+            lines: &document.lines,
+        };
+        convert(&document.report, &target).len()
+    };
+    // A keystroke that changes no pose: every state's analysis comes from the cache.
+    c.bench_function("server edit, 980 statements, poses unchanged", |b| {
+        let mut toggle = false;
+        b.iter(|| {
+            toggle = !toggle;
+            let speed = if toggle {
+                "speed 6 mm/s"
+            } else {
+                "speed 5 mm/s"
+            };
+            publish(&mut workspace, &|text: &mut String| {
+                *text = text
+                    .replacen("speed 5 mm/s", speed, 1)
+                    .replacen("speed 6 mm/s", speed, 1);
+            })
+        })
+    });
+    // An edit of a state's pose (the corner on the tower, by a micrometre or so each time):
+    // that state is analysed anew on the real geometry, the others come from the cache.
+    let move_corner = |step: u64| {
+        let pose = format!("pose [{}, 71.418, 0.723] mm", 57.106 + step as f64 * 1e-6);
+        move |text: &mut String| {
+            let start = text.find("state corner_on_tower = pose [").unwrap() + 24;
+            let end = start + text[start..].find(" mm").unwrap() + 3;
+            text.replace_range(start..end, &pose);
+        }
+    };
+    let before = workspace.scenes.analysed();
+    publish(&mut workspace, &move_corner(1));
+    assert_eq!(
+        workspace.scenes.analysed(),
+        before + 1,
+        "one state analysed per edit"
+    );
+    c.bench_function("server edit, 980 statements, one state moved", |b| {
+        let mut step = 1u64;
+        b.iter(|| {
+            step += 1;
+            publish(&mut workspace, &move_corner(step))
+        })
+    });
+}
+
+criterion_group!(benches, bench, server_edit);
 criterion_main!(benches);

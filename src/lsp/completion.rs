@@ -53,18 +53,16 @@ fn state_items(document: &Document) -> impl Iterator<Item = CompletionItem> + '_
 fn skill_item(entry: &SkillEntry) -> CompletionItem {
     let name = &entry.decl.name.text;
     let mut snippet = name.clone();
-    let mut stop = 1;
-    for param in entry
+    let required = entry
         .decl
         .params
         .iter()
-        .filter(|param| param.default.is_none() && param.ty.text != "flag")
-    {
+        .filter(|param| param.default.is_none() && param.ty.text != "flag");
+    for (stop, param) in (1..).zip(required) {
         snippet.push_str(&format!(
             " {} ${{{stop}:{}}}",
             param.name.text, param.ty.text
         ));
-        stop += 1;
     }
     CompletionItem {
         label: name.clone(),

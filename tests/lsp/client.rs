@@ -1,5 +1,7 @@
 //! A minimal LSP client for the tests: runs `apo lsp` as a child process and speaks to it over
 //! its stdin and stdout, as an editor does.
+// Each test file uses part of this module.
+#![allow(dead_code)]
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::Path;

@@ -1,6 +1,8 @@
 //! What the tests expect of the server's diagnostics: `apo check`'s problems on the same text,
 //! as (code, range, message, related ranges), with positions computed here independently of
 //! the server (lines and UTF-16 columns).
+// Each test file uses part of this module.
+#![allow(dead_code)]
 
 use std::path::Path;
 
