@@ -33,6 +33,11 @@ pub fn parse(text: &str) -> Result<(Program, Vec<Problem>), usize> {
     }
 }
 
+/// 10^0 … 10^15, exact in f64.
+const POWERS_OF_TEN: [f64; 16] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+];
+
 fn is_wc(byte: u8) -> bool {
     byte.is_ascii_alphanumeric() || byte == b'_'
 }
@@ -330,40 +335,61 @@ impl<'t> Descent<'t> {
         self.word()
     }
 
-    fn digits(&mut self) -> bool {
+    /// Digits from here: how many, and their value (wrapping; exact up to 19 digits).
+    fn digits(&mut self) -> (usize, u64) {
         let start = self.pos;
-        while self.peek().is_some_and(|b| b.is_ascii_digit()) {
+        let mut value: u64 = 0;
+        while let Some(digit @ b'0'..=b'9') = self.peek() {
+            value = value.wrapping_mul(10).wrapping_add(u64::from(digit - b'0'));
             self.pos += 1;
         }
-        self.pos > start
+        (self.pos - start, value)
     }
 
     /// `number`: `-`? digits, an optional fraction and exponent; its value.
     fn number(&mut self) -> Option<f64> {
         let start = self.pos;
-        if self.peek() == Some(b'-') {
+        let negative = self.peek() == Some(b'-');
+        if negative {
             self.pos += 1;
         }
-        if !self.digits() {
+        let (whole, mut mantissa) = self.digits();
+        if whole == 0 {
             self.pos = start;
             return self.fail();
         }
+        let mut fraction = 0;
         let before_fraction = self.pos;
         if self.peek() == Some(b'.') {
             self.pos += 1;
-            if !self.digits() {
+            let (count, value) = self.digits();
+            if count == 0 {
                 self.pos = before_fraction;
+            } else {
+                fraction = count;
+                mantissa = mantissa
+                    .wrapping_mul(10u64.wrapping_pow(count as u32))
+                    .wrapping_add(value);
             }
         }
         let before_exponent = self.pos;
+        let mut exponent = false;
         if let Some(b'e' | b'E') = self.peek() {
             self.pos += 1;
             if let Some(b'+' | b'-') = self.peek() {
                 self.pos += 1;
             }
-            if !self.digits() {
+            if self.digits().0 == 0 {
                 self.pos = before_exponent;
+            } else {
+                exponent = true;
             }
+        }
+        if !exponent && whole + fraction <= 15 {
+            // Both operands are exact (below 2^53 and 10^15), so the one rounding of the
+            // division gives the correctly rounded value, as `str::parse` does.
+            let value = mantissa as f64 / POWERS_OF_TEN[fraction];
+            return Some(if negative { -value } else { value });
         }
         let span = self.span_from(start);
         let text = &self.text[start..self.pos];
@@ -386,7 +412,7 @@ impl<'t> Descent<'t> {
     /// `integer = @{ ASCII_DIGIT+ }`, a DOF count.
     fn integer(&mut self) -> Option<usize> {
         let start = self.pos;
-        if !self.digits() {
+        if self.digits().0 == 0 {
             return self.fail();
         }
         let text = &self.text[start..self.pos];
@@ -1406,5 +1432,63 @@ impl<'t> Descent<'t> {
             }
         }
         self.fail()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn number_of(text: &str) -> f64 {
+        let mut parser = Descent {
+            text,
+            bytes: text.as_bytes(),
+            pos: 0,
+            furthest: 0,
+            problems: Vec::new(),
+        };
+        let value = parser.number().unwrap();
+        assert_eq!(parser.pos, text.len(), "{text}");
+        value
+    }
+
+    #[test]
+    fn numbers_parse_as_the_standard_library_parses_them() {
+        for text in [
+            "0",
+            "-0",
+            "1",
+            "134.0",
+            "-18.6",
+            "0.954",
+            "999999999999999",
+            "1234567890.12345",
+            "0.000000000000001",
+            "-47.764",
+            "1e3",
+            "2.5E-2",
+            "12345678901234567890",
+            "1e999",
+        ] {
+            let expected: f64 = text.parse().unwrap();
+            let got = number_of(text);
+            if expected.is_finite() {
+                assert_eq!(got.to_bits(), expected.to_bits(), "{text}");
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn decimals_parse_bit_for_bit(whole in 0u64..10_000_000, fraction in "[0-9]{0,9}", negative: bool) {
+            let text = format!(
+                "{}{whole}{}{fraction}",
+                if negative { "-" } else { "" },
+                if fraction.is_empty() { "" } else { "." }
+            );
+            let expected: f64 = text.parse().unwrap();
+            prop_assert_eq!(number_of(&text).to_bits(), expected.to_bits(), "{}", text);
+        }
     }
 }
