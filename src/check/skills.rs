@@ -293,9 +293,10 @@ pub fn check_call<'a>(
         return None;
     };
     let param_names = || skill.params.iter().map(|param| param.name.as_str());
-    let mut given: NameSet<&str> = NameSet::default();
+    // A call gives a handful of arguments: a vector searched linearly beats a set.
+    let mut given: Vec<&str> = Vec::with_capacity(call.args.len() + 2);
     for arg in &call.args {
-        if !given.insert(arg.name.text.as_str()) {
+        if given.contains(&arg.name.text.as_str()) {
             sink.push(
                 Problem::error(
                     codes::DUPLICATE,
@@ -306,6 +307,7 @@ pub fn check_call<'a>(
             );
             continue;
         }
+        given.push(arg.name.text.as_str());
         let Some(param) = skill.param(&arg.name.text) else {
             sink.push(no_such_parameter(skill, &arg.name, param_names()));
             continue;
@@ -337,7 +339,7 @@ pub fn check_call<'a>(
                 ty: Some(Type::Flag) | None,
                 ..
             }) => {
-                given.insert(flag.text.as_str());
+                given.push(flag.text.as_str());
             }
             Some(param) => {
                 let ty = param.ty.unwrap_or(Type::Flag);
@@ -356,7 +358,7 @@ pub fn check_call<'a>(
                 ty: Some(Type::Condition),
                 ..
             }) => {
-                given.insert("until");
+                given.push("until");
                 check_condition(sink, scope, until);
             }
             _ => sink.push(
@@ -374,7 +376,7 @@ pub fn check_call<'a>(
     }
     for param in &skill.params {
         let required = param.default.is_none() && param.ty != Some(Type::Flag);
-        if required && !given.contains(param.name.as_str()) {
+        if required && !given.contains(&param.name.as_str()) {
             let ty = param.ty.unwrap_or(Type::Direction);
             sink.push(
                 Problem::error(
