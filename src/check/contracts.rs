@@ -349,12 +349,13 @@ pub fn evaluate(
             last
         }
         Predicate::Or(operands, _) => {
-            let verdicts: Vec<Verdict> = operands
-                .iter()
-                .map(|operand| evaluate(operand, kind, source, target, values, explain))
-                .collect();
-            if let Some(holding) = verdicts.iter().find(|verdict| verdict.holds) {
-                return holding.clone();
+            let mut verdicts: Vec<Verdict> = Vec::new();
+            for operand in operands {
+                let verdict = evaluate(operand, kind, source, target, values, explain);
+                if verdict.holds {
+                    return verdict;
+                }
+                verdicts.push(verdict);
             }
             Verdict {
                 holds: false,
@@ -620,22 +621,9 @@ fn translation_predicate(
     let rates = rates(state.facts, |contact| {
         (contact.normal.dot(&dir), DIRECTION_TOLERANCE)
     });
-    // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals).
-    let mut basis: Vec<Vector> = Vec::new();
-    for contact in state.facts.contacts.iter().filter(|c| c.group.is_none()) {
-        let mut n = contact.normal.into_inner();
-        for b in &basis {
-            n -= *b * b.dot(&n);
-        }
-        if n.norm() > 1e-9 {
-            basis.push(n.normalize());
-        }
-    }
-    let mut tangent = dir;
-    for b in &basis {
-        tangent -= *b * b.dot(&tangent);
-    }
-    let tangent = (tangent.norm() > 1e-6).then(|| tangent.normalize());
+    // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals), for
+    // the suggestion of a failure only.
+    let tangent = explain.then(|| tangent_part(dir, state.facts)).flatten();
     motion_verdict(
         name,
         &why!(explain, "moving along {}", vec3(&dir)),
@@ -655,6 +643,25 @@ fn translation_predicate(
             ))
         },
     )
+}
+
+/// The part of `dir` tangent to every regular contact of `facts`, normalised, if any.
+fn tangent_part(dir: Vector, facts: &StateFacts) -> Option<Vector> {
+    let mut basis: Vec<Vector> = Vec::new();
+    for contact in facts.contacts.iter().filter(|c| c.group.is_none()) {
+        let mut n = contact.normal.into_inner();
+        for b in &basis {
+            n -= *b * b.dot(&n);
+        }
+        if n.norm() > 1e-9 {
+            basis.push(n.normalize());
+        }
+    }
+    let mut tangent = dir;
+    for b in &basis {
+        tangent -= *b * b.dot(&tangent);
+    }
+    (tangent.norm() > 1e-6).then(|| tangent.normalize())
 }
 
 fn rotation_predicate(
@@ -783,7 +790,9 @@ pub fn transition_holds(
         if holds {
             return (true, why);
         }
-        reasons.push(why);
+        if explain {
+            reasons.push(why);
+        }
     }
     (false, reasons.join("; "))
 }
