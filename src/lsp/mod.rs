@@ -73,7 +73,8 @@ pub fn capabilities() -> ServerCapabilities {
         definition_provider: Some(OneOf::Left(true)),
         references_provider: Some(OneOf::Left(true)),
         completion_provider: Some(lsp_types::CompletionOptions {
-            trigger_characters: Some(vec![">".into(), " ".into()]),
+            // After `->`, the states; words complete as they are typed.
+            trigger_characters: Some(vec![">".into()]),
             ..lsp_types::CompletionOptions::default()
         }),
         document_formatting_provider: Some(OneOf::Left(true)),
