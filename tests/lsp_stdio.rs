@@ -208,6 +208,23 @@ fn an_editor_session_on_the_peg_in_hole_program() {
     );
     let diagnostics = client.diagnostics(&uri);
     expected::assert_same(&diagnostics, &path, &bad);
+    // The diagnostics as the editor gets them, kept as a golden file (URIs left out: they
+    // name this machine's paths).
+    let golden: Vec<Value> = diagnostics
+        .iter()
+        .map(|diagnostic| {
+            let mut diagnostic = diagnostic.clone();
+            if let Some(related) = diagnostic["relatedInformation"].as_array_mut() {
+                for info in related {
+                    info["location"]
+                        .as_object_mut()
+                        .map(|location| location.remove("uri"));
+                }
+            }
+            diagnostic
+        })
+        .collect();
+    insta::assert_json_snapshot!("broken_copy_diagnostics", golden);
     let codes: Vec<&str> = diagnostics
         .iter()
         .map(|d| d["code"].as_str().unwrap())
