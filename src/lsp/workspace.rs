@@ -249,3 +249,65 @@ impl Workspace {
         Ok((&self.documents[uri], &self.scenes))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+    use std::str::FromStr;
+
+    use super::*;
+    use crate::check::{DofIndices, StateFacts};
+
+    /// Counts scene loads and state analyses; every state is free.
+    #[derive(Default, Clone)]
+    struct Counts {
+        opens: Rc<Cell<usize>>,
+        analyses: Rc<Cell<usize>>,
+    }
+
+    impl GeometrySource for Counts {
+        fn open(&mut self, _: &SceneInfo) -> Result<Box<dyn StateGeometry>, GeometryFailure> {
+            self.opens.set(self.opens.get() + 1);
+            Ok(Box::new(self.clone()))
+        }
+    }
+
+    impl StateGeometry for Counts {
+        fn analyze(&mut self, _: &Pose) -> Result<StateFacts, GeometryFailure> {
+            self.analyses.set(self.analyses.get() + 1);
+            Ok(StateFacts {
+                indices: DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]),
+                contacts: Vec::new(),
+            })
+        }
+    }
+
+    #[test]
+    fn an_edit_loads_nothing_again_and_analyses_only_moved_states() {
+        let dir = std::env::temp_dir().join(format!("apo-workspace-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("scene.toml"),
+            "held = \"peg\"\nenvironment = \"block\"\n",
+        )
+        .unwrap();
+        let text = "scene \"scene.toml\"\nhold peg in block\n\
+                    state a = pose [0, 0, 50] mm\nstate b = pose [0, 0, 60] mm\n\
+                    task t from a {\n  depart dir [0, 0, 1] by 10 mm -> b\n}\n";
+        let counts = Counts::default();
+        let mut workspace = Workspace::new(SceneCache::with_source(Box::new(counts.clone())));
+        let uri = Uri::from_str(&format!("file://{}/p.skill", dir.display())).unwrap();
+        workspace.open(uri.clone(), text.to_string());
+        assert_eq!((counts.opens.get(), counts.analyses.get()), (1, 2));
+        // A statement edited: no state moved.
+        workspace.edit(&uri, |text| *text = text.replace("by 10 mm", "by 12 mm"));
+        assert_eq!((counts.opens.get(), counts.analyses.get()), (1, 2));
+        // One state moved: that one is analysed.
+        workspace.edit(&uri, |text| {
+            *text = text.replace("[0, 0, 60]", "[0, 0, 61]")
+        });
+        assert_eq!((counts.opens.get(), counts.analyses.get()), (1, 3));
+        assert_eq!(workspace.scenes.analysed(), 3);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
