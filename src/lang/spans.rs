@@ -1,6 +1,5 @@
 //! Every span of a syntax tree, visited in place: to compare two trees by structure and text
-//! alone ([`without_spans`]), and to move a tree parsed from part of a text to where that part
-//! stands in the whole ([`shift_spans`]).
+//! alone ([`without_spans`]).
 
 use super::ast::*;
 
@@ -16,15 +15,6 @@ pub fn without_spans<T: Spans + Clone>(tree: &T) -> T {
     let mut copy = tree.clone();
     copy.each_span(&mut |span| *span = Span::default());
     copy
-}
-
-/// Moves every span of `tree` by `offset` bytes (a tree parsed from a text that starts at
-/// `offset` in a larger one).
-pub fn shift_spans<T: Spans>(tree: &mut T, offset: usize) {
-    tree.each_span(&mut |span| {
-        span.start += offset;
-        span.end += offset;
-    });
 }
 
 impl Spans for Span {
@@ -290,15 +280,5 @@ mod tests {
         let loose = parse_ok("state  s  =  pose [1,2,3] mm\n");
         assert_ne!(tight, loose);
         assert_eq!(without_spans(&tight), without_spans(&loose));
-    }
-
-    #[test]
-    fn shifting_moves_every_span() {
-        let text = "task t from s {\n  move by [1, 0, 0] mm -> s\n}\n";
-        let mut shifted = parse_ok(text);
-        shift_spans(&mut shifted, 10);
-        let padded = parse_ok(&format!("\n\n\n\n\n\n\n\n\n\n{text}"));
-        // The padded text has a leading blank line in its trivia; compare the task alone.
-        assert_eq!(shifted.items.lines[0].item, padded.items.lines[0].item);
     }
 }
