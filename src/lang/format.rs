@@ -45,11 +45,6 @@ pub fn format_contract(contract: &Contract) -> String {
     printed(|printer| printer.contract(contract))
 }
 
-/// Prints a value as the formatter would.
-pub fn format_expr(expr: &Expr) -> String {
-    printed(|printer| printer.expr(expr))
-}
-
 /// Prints a skill's header, `skill NAME(param: type = default, …)`.
 pub fn format_signature(skill: &SkillDecl) -> String {
     printed(|printer| printer.signature(skill))

@@ -14,8 +14,7 @@ pub mod units;
 
 pub use diagnostic::{Problem, Report, SourceFile};
 pub use format::{
-    format_condition, format_contract, format_expr, format_predicate, format_program,
-    format_signature,
+    format_condition, format_contract, format_predicate, format_program, format_signature,
 };
 pub use parser::{parse, MAX_NESTING};
 
