@@ -185,6 +185,9 @@ pub struct Verdict {
     pub suggestion: Option<String>,
     /// The parameter whose value decides the predicate (for the label).
     pub culprit: Option<String>,
+    /// The predicate could not be evaluated (an argument has no value): it fails, and so does
+    /// its negation.
+    pub unresolved: bool,
 }
 
 impl Verdict {
@@ -194,6 +197,28 @@ impl Verdict {
             why: why.into(),
             suggestion: None,
             culprit: None,
+            unresolved: false,
+        }
+    }
+
+    /// A predicate whose argument `what` has no value: it cannot hold.
+    fn unresolved(what: &str, culprit: Option<String>) -> Verdict {
+        let (why, suggestion) = match &culprit {
+            Some(name) => (
+                format!("`{name}` has no value the checker can evaluate, so the contract cannot be checked"),
+                format!("the contract needs `{name}` as a {what} written in the call or as a default"),
+            ),
+            None => (
+                format!("the {what} has no value the checker can evaluate, so the contract cannot be checked"),
+                format!("give the {what} a literal value"),
+            ),
+        };
+        Verdict {
+            holds: false,
+            why,
+            suggestion: Some(suggestion),
+            culprit,
+            unresolved: true,
         }
     }
 }
@@ -249,7 +274,7 @@ pub fn evaluate(
                 singular(state, component, explain)
             } else {
                 let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
-                    return Verdict::new(true, "the direction is not known");
+                    return Verdict::unresolved("direction", culprit);
                 };
                 if dir.norm() <= 1e-12 {
                     // Reported as a zero direction already.
@@ -260,7 +285,10 @@ pub fn evaluate(
                     translation_predicate(name, dir, state, source, kind, explain)
                 } else {
                     let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
-                        return Verdict::new(true, "the rotation centre is not known");
+                        return Verdict::unresolved(
+                            "rotation centre",
+                            args.get(1).and_then(culprit_of),
+                        );
                     };
                     rotation_predicate(name, dir, centre, state, source, kind, explain)
                 }
@@ -306,7 +334,7 @@ pub fn evaluate(
         Predicate::Not(inner, _) => {
             let inner = evaluate(inner, kind, source, target, values, explain);
             Verdict {
-                holds: !inner.holds,
+                holds: !inner.holds && !inner.unresolved,
                 ..inner
             }
         }
@@ -321,12 +349,13 @@ pub fn evaluate(
             last
         }
         Predicate::Or(operands, _) => {
-            let verdicts: Vec<Verdict> = operands
-                .iter()
-                .map(|operand| evaluate(operand, kind, source, target, values, explain))
-                .collect();
-            if let Some(holding) = verdicts.iter().find(|verdict| verdict.holds) {
-                return holding.clone();
+            let mut verdicts: Vec<Verdict> = Vec::new();
+            for operand in operands {
+                let verdict = evaluate(operand, kind, source, target, values, explain);
+                if verdict.holds {
+                    return verdict;
+                }
+                verdicts.push(verdict);
             }
             Verdict {
                 holds: false,
@@ -339,6 +368,7 @@ pub fn evaluate(
                     .iter()
                     .find_map(|verdict| verdict.suggestion.clone()),
                 culprit: verdicts.iter().find_map(|verdict| verdict.culprit.clone()),
+                unresolved: verdicts.iter().any(|verdict| verdict.unresolved),
             }
         }
     }
@@ -591,22 +621,9 @@ fn translation_predicate(
     let rates = rates(state.facts, |contact| {
         (contact.normal.dot(&dir), DIRECTION_TOLERANCE)
     });
-    // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals).
-    let mut basis: Vec<Vector> = Vec::new();
-    for contact in state.facts.contacts.iter().filter(|c| c.group.is_none()) {
-        let mut n = contact.normal.into_inner();
-        for b in &basis {
-            n -= *b * b.dot(&n);
-        }
-        if n.norm() > 1e-9 {
-            basis.push(n.normalize());
-        }
-    }
-    let mut tangent = dir;
-    for b in &basis {
-        tangent -= *b * b.dot(&tangent);
-    }
-    let tangent = (tangent.norm() > 1e-6).then(|| tangent.normalize());
+    // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals), for
+    // the suggestion of a failure only.
+    let tangent = explain.then(|| tangent_part(dir, state.facts)).flatten();
     motion_verdict(
         name,
         &why!(explain, "moving along {}", vec3(&dir)),
@@ -626,6 +643,25 @@ fn translation_predicate(
             ))
         },
     )
+}
+
+/// The part of `dir` tangent to every regular contact of `facts`, normalised, if any.
+fn tangent_part(dir: Vector, facts: &StateFacts) -> Option<Vector> {
+    let mut basis: Vec<Vector> = Vec::new();
+    for contact in facts.contacts.iter().filter(|c| c.group.is_none()) {
+        let mut n = contact.normal.into_inner();
+        for b in &basis {
+            n -= *b * b.dot(&n);
+        }
+        if n.norm() > 1e-9 {
+            basis.push(n.normalize());
+        }
+    }
+    let mut tangent = dir;
+    for b in &basis {
+        tangent -= *b * b.dot(&tangent);
+    }
+    (tangent.norm() > 1e-6).then(|| tangent.normalize())
 }
 
 fn rotation_predicate(
@@ -754,7 +790,9 @@ pub fn transition_holds(
         if holds {
             return (true, why);
         }
-        reasons.push(why);
+        if explain {
+            reasons.push(why);
+        }
     }
     (false, reasons.join("; "))
 }
@@ -762,6 +800,58 @@ pub fn transition_holds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Values that resolve nothing: every argument is missing.
+    struct Nothing;
+
+    impl Values for Nothing {
+        fn vector(&self, _expr: &Expr) -> Option<Vector> {
+            None
+        }
+        fn flag(&self, _name: &str) -> bool {
+            false
+        }
+    }
+
+    #[test]
+    fn a_predicate_whose_direction_has_no_value_fails_and_so_does_its_negation() {
+        let facts = StateFacts {
+            indices: DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]),
+            contacts: Vec::new(),
+        };
+        let state = NamedFacts {
+            name: "free",
+            facts: &facts,
+        };
+        let dir = Name {
+            text: "dir".into(),
+            span: Span::default(),
+        };
+        let maintaining = Predicate::Call {
+            name: Name {
+                text: "maintaining".into(),
+                span: Span::default(),
+            },
+            args: vec![Expr::Ref(dir)],
+            span: Span::default(),
+        };
+        let requires = |predicate: &Predicate| {
+            evaluate(
+                predicate,
+                ContractKind::Requires,
+                state,
+                state,
+                &Nothing,
+                true,
+            )
+        };
+        let verdict = requires(&maintaining);
+        assert!(!verdict.holds);
+        assert!(verdict.why.contains("`dir`"), "{}", verdict.why);
+        assert_eq!(verdict.culprit.as_deref(), Some("dir"));
+        let negated = Predicate::Not(Box::new(maintaining), Span::default());
+        assert!(!requires(&negated).holds);
+    }
 
     #[test]
     fn transitions_follow_the_design_table() {

@@ -1,17 +1,17 @@
-//! The static checker (DESIGN §6): names, types, units and arity of a parsed program, then the
+//! The static checker (docs/language.md, "The DOF replay"): names, types, units and arity of a parsed program, then the
 //! DOF replay, each statement's contract checked on the indices of its source and target
 //! states, as given by a [`StateGeometry`]. Every problem found is reported, not just the first.
 
 pub mod contracts;
 pub mod facts;
 mod geometry;
+mod names;
 mod replay;
 pub mod scene;
 mod skills;
 
 pub mod types;
 
-use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use crate::lang::ast::*;
@@ -19,13 +19,15 @@ use crate::lang::diagnostic::{codes, Problem, Report, SourceFile};
 use crate::lang::parse;
 
 pub use facts::{
-    ContactFact, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry, Triple,
+    ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry,
+    Triple,
 };
 pub use geometry::AnalysisGeometry;
 pub use replay::state_pose;
 pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, SceneInfo};
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
+use names::{NameMap, NameSet};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
@@ -71,26 +73,28 @@ pub fn check_program(
         path: path.to_path_buf(),
         reason: error.to_string(),
     })?;
+    Ok(check_text(path, text, geometry))
+}
+
+/// Parses and checks `text`, the program at `path` (which need not exist on disk: an editor's
+/// unsaved buffer); its scene is resolved relative to `path` and its geometry opened through
+/// `geometry`. What `apo check` and the language server both run.
+pub fn check_text(path: &Path, text: String, geometry: &mut dyn GeometrySource) -> CheckReport {
     let file = SourceFile::new(path.display().to_string(), text);
     let program = match parse(&file) {
         Ok(program) => program,
         Err(problems) => {
-            return Ok(CheckReport {
+            return CheckReport {
                 program: None,
                 report: Report { problems },
-            })
+            }
         }
     };
     let mut problems = Vec::new();
     let mut scene = None;
     let mut opened: Option<Box<dyn StateGeometry>> = None;
-    if let Some(decl) = program.items().find_map(|item| match item {
-        Item::Scene(scene) => Some(scene),
-        _ => None,
-    }) {
-        let base = path.parent().unwrap_or(Path::new("."));
-        let scene_path = base.join(&decl.path.value);
-        match read_scene_info(&scene_path) {
+    if let Some(decl) = scene_decl(&program) {
+        match read_scene_info(&scene_path(path, decl)) {
             Ok(info) => {
                 match geometry.open(&info) {
                     Ok(state_geometry) => opened = Some(state_geometry),
@@ -119,10 +123,26 @@ pub fn check_program(
     ));
     let mut report = Report { problems };
     report.sort();
-    Ok(CheckReport {
+    CheckReport {
         program: Some(program),
         report,
+    }
+}
+
+/// The program's (first) `scene` declaration.
+pub fn scene_decl(program: &Program) -> Option<&SceneDecl> {
+    program.items().find_map(|item| match item {
+        Item::Scene(scene) => Some(scene),
+        _ => None,
     })
+}
+
+/// Where the scene a program at `program_path` declares is: relative to the program's folder.
+pub fn scene_path(program_path: &Path, decl: &SceneDecl) -> PathBuf {
+    program_path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&decl.path.value)
 }
 
 /// Parses and checks a program text. `scene` (when known) checks the `hold` names;
@@ -166,7 +186,7 @@ pub fn check_parsed(
     check_header(&mut sink, program, scene);
 
     // States.
-    let mut states: HashMap<&str, &StateDecl> = HashMap::new();
+    let mut states: NameMap<&str, &StateDecl> = NameMap::default();
     let mut state_order: Vec<&StateDecl> = Vec::new();
     for state in program.states() {
         if states.contains_key(state.name.text.as_str()) {
@@ -184,7 +204,7 @@ pub fn check_parsed(
         state_order.push(state);
         check_state(&mut sink, state);
     }
-    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
 
     // Skills: the stdlib's and the program's.
     let mut own: Vec<SkillInfo> = Vec::new();
@@ -215,8 +235,8 @@ pub fn check_parsed(
         registry: &registry,
         states: Some(&state_names),
     };
-    let mut task_names = HashSet::new();
-    let mut used: HashSet<&str> = HashSet::new();
+    let mut task_names = NameSet::default();
+    let mut used: NameSet<&str> = NameSet::default();
     for task in program.tasks() {
         if !task_names.insert(task.name.text.as_str()) {
             sink.push(
@@ -275,11 +295,11 @@ pub fn check_task_against(
         file,
         problems: &mut problems,
     };
-    let states: HashMap<&str, &StateDecl> = program
+    let states: NameMap<&str, &StateDecl> = program
         .states()
         .map(|state| (state.name.text.as_str(), state))
         .collect();
-    let state_names: HashSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
     let own: Vec<SkillInfo> = program
         .skills()
         .map(|decl| SkillInfo::new(decl, program_file, false))
@@ -292,7 +312,7 @@ pub fn check_task_against(
     if !state_names.contains(&task.from.text) {
         sink.push(unknown_state(&task.from, &state_names));
     }
-    check_task(&mut sink, &context, task, &mut HashSet::new());
+    check_task(&mut sink, &context, task, &mut NameSet::default());
     let mut replay = Replay::new(sink, &registry, states, geometry);
     replay.requires_without_target = true;
     replay.task(task);
@@ -456,10 +476,10 @@ fn check_task<'p>(
     sink: &mut Sink,
     context: &StatementContext,
     task: &'p TaskDecl,
-    used: &mut HashSet<&'p str>,
+    used: &mut NameSet<&'p str>,
 ) {
     let mut handlers = Vec::new();
-    let mark = |statement: &'p Statement, used: &mut HashSet<&'p str>| {
+    let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
         if let Some(target) = statement.target() {
             used.insert(&target.text);
         }

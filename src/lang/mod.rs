@@ -3,14 +3,19 @@
 //! reports with.
 
 pub mod ast;
+mod descent;
 pub mod diagnostic;
 pub mod format;
+pub mod keywords;
 mod parser;
+pub mod spans;
 pub mod suggest;
 pub mod units;
 
 pub use diagnostic::{Problem, Report, SourceFile};
-pub use format::{format_condition, format_predicate, format_program};
+pub use format::{
+    format_condition, format_contract, format_predicate, format_program, format_signature,
+};
 pub use parser::{parse, MAX_NESTING};
 
 /// Parses `text` (named `name` in diagnostics) and prints it in canonical form.

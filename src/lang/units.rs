@@ -36,6 +36,22 @@ pub enum Dimension {
 }
 
 impl Unit {
+    /// Every unit, canonical ones first.
+    pub const ALL: [Unit; 12] = [
+        Unit::Newton,
+        Unit::NewtonMetre,
+        Unit::Millimetre,
+        Unit::Metre,
+        Unit::Degree,
+        Unit::Radian,
+        Unit::Second,
+        Unit::Millisecond,
+        Unit::MillimetrePerSecond,
+        Unit::MetrePerSecond,
+        Unit::DegreePerSecond,
+        Unit::RadianPerSecond,
+    ];
+
     /// Parses a unit token as the grammar accepts it.
     pub fn from_symbol(symbol: &str) -> Option<Unit> {
         Some(match symbol {

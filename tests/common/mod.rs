@@ -1,11 +1,11 @@
 //! A hand-written contact world for the checker tests: a 10 mm square peg and a block with a
 //! 10 mm square blind hole at the origin (top face z = 0, hole bottom z = -20). Facts are
-//! written out per pose, as the contact analysis would give them (DESIGN §3 reference rows).
+//! written out per pose, as the contact analysis would give them (docs/dof.md's reference rows).
 #![allow(dead_code)]
 
 use apo::check::{
-    ContactFact, DofIndices, FactTable, GeometryFailure, GeometrySource, SceneInfo, StateFacts,
-    StateGeometry,
+    ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, GeometrySource, SceneInfo,
+    StateFacts, StateGeometry,
 };
 use apo::geom::{na, Point, Pose, Vector};
 
@@ -41,6 +41,8 @@ pub fn contact(
         normal: na::Unit::new_normalize(Vector::new(n[0], n[1], n[2])),
         group,
         features: (held.to_string(), env.to_string()),
+        kind: ContactKind::VF,
+        gap: 0.0,
     }
 }
 

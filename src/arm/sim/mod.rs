@@ -278,7 +278,25 @@ impl SimArm {
         };
         let free = self.free_twist();
         let predicted = |r: &Row| r.gap + dot6(&r.a, &free);
-        self.rows.extend(set.regular().map(row));
+        // A vertex inside a convex edge (a peg's corner down in a zero-clearance slot, within the
+        // boundary tolerance of the tower top beside it) leaves the solid through its shallowest
+        // face: a contact of a vertex that another of its contacts holds within the allowance,
+        // and that is deeper than the allowance, is none.
+        let allowance = self.settings.penetration_allowance;
+        let vertex = |c: &contact::Contact| match (c.held_feature, c.env_feature) {
+            (contact::Feature::Vertex(v), contact::Feature::Face(_)) => Some((true, v)),
+            (contact::Feature::Face(_), contact::Feature::Vertex(v)) => Some((false, v)),
+            _ => None,
+        };
+        let held_within: Vec<_> = set
+            .regular()
+            .filter(|c| c.gap >= -allowance)
+            .filter_map(vertex)
+            .collect();
+        let real = |c: &&contact::Contact| {
+            c.gap >= -allowance || vertex(c).is_none_or(|v| !held_within.contains(&v))
+        };
+        self.rows.extend(set.regular().filter(real).map(row));
         for g in 0..set.groups.len() {
             // A singular contact is a disjunction: it holds when any alternative does, so the
             // one that would separate most is the binding one.
@@ -686,6 +704,48 @@ mod friction_tests {
             went_in > 10.0,
             "without friction it turns upright and goes in: {went_in} mm"
         );
+    }
+
+    #[test]
+    fn a_peg_in_a_zero_clearance_slot_is_not_held_up_by_the_rim_its_corners_are_beside() {
+        // The t-slot example's T-peg, its stem's corners 0.07 mm down in the block's slot and
+        // within the boundary tolerance of the towers' tops beside it: they touch the slot's
+        // walls, not the tops, and a screw motion along the slot takes it in.
+        let model = |name: &str| {
+            let path = format!("{}/examples/t-slot/{name}.obj", env!("CARGO_MANIFEST_DIR"));
+            let mesh = crate::geom::import::load_mesh(std::path::Path::new(&path)).expect(name);
+            Polyhedron::from_mesh(&mesh).expect(name)
+        };
+        let rotation = na::UnitQuaternion::from_scaled_axis(Vector::new(-0.004, 0.0, 0.0));
+        let start = Pose::from_parts(na::Translation3::new(0.0, 69.93, -0.28), rotation);
+        let mut arm = SimArm::new(model("peg"), model("block"), start, SimSettings::default());
+        let along = Vector::new(0.0, -1.0, 0.0162).normalize();
+        let mut command = HybridCommand {
+            linear_axes: na::Matrix3::from_columns(&[
+                along,
+                Vector::x(),
+                along.cross(&Vector::x()),
+            ]),
+            linear: [
+                Setpoint::Velocity(10.0),
+                Setpoint::Velocity(0.0),
+                Setpoint::Velocity(0.0),
+            ],
+            angular: [
+                Setpoint::Velocity(-2e-4),
+                Setpoint::Velocity(0.0),
+                Setpoint::Velocity(0.0),
+            ],
+            ..HybridCommand::hold()
+        };
+        let mut last = arm.measure().expect("measure");
+        for tick in 0..1000 {
+            command.origin =
+                crate::geom::Point::from(start.translation.vector + along * 0.01 * tick as f64);
+            last = arm.command(&command).expect("tick");
+        }
+        let went_in = start.translation.y - last.pose.translation.y;
+        assert!(went_in > 9.0, "it went only {went_in} mm in");
     }
 
     #[test]
