@@ -251,7 +251,8 @@ fn a_lost_pressed_contact_ends_a_slide_rot_with_a_diagnostic_within_a_second() {
     assert_eq!(code, codes::CONTACT_LOST, "{rendered}");
     assert!(
         rendered.contains("lost its pressed contact")
-            && rendered.contains("the force along the press stayed below"),
+            && (rendered.contains("the force along the press stayed below")
+                || rendered.contains("along the press: its support gave way")),
         "{rendered}"
     );
     // From the last period that still pressed (the slide_rot presses 2 N along -y; lost below

@@ -230,6 +230,10 @@ struct Watch {
     release: f64,
     /// Since when the force along the press has been below `release`.
     below_since: Option<f64>,
+    /// How far a turning press's part has risen against the press (held for
+    /// `lost_contact_time`), at most, and its recent rises.
+    highest: f64,
+    rises: VecDeque<(f64, f64)>,
     start: Pose,
     /// The last `stall_window` of progress.
     window: VecDeque<Progress>,
@@ -289,6 +293,8 @@ impl Watch {
             turning_press: motion.press.is_some() && !velocity,
             release,
             below_since: None,
+            highest: 0.0,
+            rises: VecDeque::new(),
             start: *start,
             window: VecDeque::new(),
             turn_makes_contact: rotating && motion.linear.is_none() && !awaited.is_empty(),
@@ -306,8 +312,34 @@ impl Watch {
         let pose = &measurement.pose;
         if let Some((dir, points)) = &self.press {
             if self.turning_press {
-                // A turning part rolls over its contacts, so its points pressed on move with
-                // the turn: only the force tells that the contact is gone.
+                // A part rolling over an edge rises against the press until it stands on it; it
+                // sinks along the press when its support gives way (it drops into the slot it
+                // was turned upright over). Both over `lost_contact_time`, so that a tick's
+                // jitter neither raises nor sinks it.
+                let rise = -(pose.translation.vector - self.start.translation.vector).dot(dir);
+                self.rises.push_back((progress.time, rise));
+                while self
+                    .rises
+                    .front()
+                    .is_some_and(|(t, _)| progress.time - t > self.settings.lost_contact_time)
+                {
+                    self.rises.pop_front();
+                }
+                let (low, high) = self
+                    .rises
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (_, r)| {
+                        (l.min(*r), h.max(*r))
+                    });
+                self.highest = self.highest.max(low);
+                if self.highest - high > self.settings.give_way_distance {
+                    return Some(MotionEnd::Lost(format!(
+                        "it sank {:.1} mm along the press: its support gave way",
+                        self.highest - high
+                    )));
+                }
+                // Its points pressed on move with the turn: only the force tells that the
+                // contact is gone.
                 let pushing = -measurement.wrench.force.dot(dir);
                 if pushing < self.release {
                     let since = *self.below_since.get_or_insert(progress.time);
