@@ -1,19 +1,21 @@
-//! One interpreter + simulator control tick on the real recording's models and states (the T-peg
-//! and U-block of `examples/peg_in_hole.skill`): the simulator's tick (hand, contact detection,
-//! contact QP) plus the interpreter's per-tick work (the `until` and guard conditions, and the
-//! contact detection that watches a slide for its singular contact). Three phases of the task:
-//! sliding the corner along the tower top, rocking between the towers, and the precise
-//! insertion into the zero-clearance slot. Criterion gives the median of the sliding phase; a
-//! second pass times 5 000 ticks of each phase with `Instant` and prints p50/p99 over all.
+//! The control tick on the real recording's models (the T-peg and U-block of
+//! `examples/peg_in_hole.skill`), with friction and a held part 0.2 mm smaller than its model.
+//!
+//! Criterion gives the median of the simulator's tick (hand, contact detection, contact step
+//! with friction cones) while the corner slides along the tower top at μ 0.3. A second pass runs
+//! the whole program through the interpreter at μ 0, 0.3 and 0.6 and times every control period
+//! from one command's return to the next's: the interpreter's work (conditions, watches,
+//! recovery decisions) plus the simulator's tick, i.e. what a real arm's period must hold. It
+//! prints p50/p99/max per friction and over all.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
 use apo::arm::sim::{SimArm, SimSettings};
-use apo::arm::{Arm, HybridCommand, Setpoint};
-use apo::contact;
-use apo::exec::LoadedProgram;
+use apo::arm::world::{World, WorldOptions};
+use apo::arm::{Accuracy, Arm, ArmError, HybridCommand, Measurement, Setpoint};
+use apo::exec::{self, LoadedProgram, RunOptions};
 use apo::geom::{na, Vector};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -25,10 +27,9 @@ fn program() -> LoadedProgram {
     LoadedProgram::load(path, None).expect("loads")
 }
 
-/// A phase: its name, the state the arm starts in, the hybrid command it runs, and whether the
-/// interpreter watches it for a singular contact (it does in slides, not in a precise move).
-fn phases() -> Vec<(&'static str, &'static str, HybridCommand, bool)> {
-    let slide = HybridCommand {
+/// The slide of the corner along the tower top (−x, pressing 3 N down), from `corner_on_tower`.
+fn slide() -> HybridCommand {
+    HybridCommand {
         linear_axes: na::Matrix3::from_columns(&[-Vector::x(), -Vector::y(), Vector::z()]),
         linear: [
             Setpoint::Velocity(10.0),
@@ -36,117 +37,110 @@ fn phases() -> Vec<(&'static str, &'static str, HybridCommand, bool)> {
             Setpoint::Velocity(0.0),
         ],
         ..HybridCommand::hold()
-    };
-    let rock = HybridCommand {
-        origin: na::Point3::new(0.0, 52.5, 0.0),
-        linear_axes: na::Matrix3::from_columns(&[-Vector::y(), -Vector::x(), Vector::z()]),
-        linear: [
-            Setpoint::Force(2.0),
-            Setpoint::Force(0.0),
-            Setpoint::Velocity(0.0),
-        ],
-        angular: [
-            Setpoint::Velocity(5f64.to_radians()),
-            Setpoint::Velocity(0.0),
-            Setpoint::Velocity(0.0),
-        ],
-        angular_axes: na::Matrix3::from_columns(&[Vector::z(), Vector::x(), Vector::y()]),
-        ..HybridCommand::hold()
-    };
-    let insert = HybridCommand {
-        linear_axes: na::Matrix3::from_columns(&[-Vector::y(), Vector::x(), Vector::z()]),
-        linear: [
-            Setpoint::Velocity(5.0),
-            Setpoint::Velocity(0.0),
-            Setpoint::Velocity(0.0),
-        ],
-        precise: true,
-        ..HybridCommand::hold()
-    };
-    vec![
-        ("slide on the tower", "corner_on_tower", slide, true),
-        ("rock between the towers", "edge_on_bottom", rock, true),
-        ("insert into the slot", "upright", insert, false),
-    ]
-}
-
-/// One control period as the interpreter runs it.
-fn tick(arm: &mut SimArm, program: &LoadedProgram, command: &HybridCommand, watch: bool) -> bool {
-    let m = arm.command(black_box(command)).expect("tick");
-    let until = -m.wrench.force.dot(&Vector::y()) < 1.0;
-    let guard = m.wrench.force.norm() > 30.0;
-    if !watch {
-        return until || guard;
     }
-    let geometry = &program.geometry;
-    let watched = contact::detect(
-        &geometry.held,
-        &geometry.environment,
-        &m.pose,
-        geometry.analyzer.settings(),
-    );
-    black_box(watched.groups.len()) > 0 || until || guard
 }
 
-fn arm_at(program: &LoadedProgram, state: &str) -> SimArm {
-    SimArm::new(
-        program.geometry.held.clone(),
-        program.geometry.environment.clone(),
-        program.states[state].pose,
-        SimSettings::default(),
-    )
+/// The simulator of `program`'s parts at friction `mu` and 0.2 mm clearance, its object at `start`.
+fn arm(program: &LoadedProgram, mu: f64, start: apo::geom::Pose) -> SimArm {
+    let options = WorldOptions {
+        friction: Some(mu),
+        clearance: 0.2,
+        parts: None,
+    };
+    let world = World::new(&program.geometry.parts, &options).expect("the world");
+    SimArm::in_world(&world, start, SimSettings::default())
+}
+
+/// An arm that times each control period, from one command's return to the next's.
+struct Timed {
+    arm: SimArm,
+    last: Option<Instant>,
+    periods: Vec<f64>,
+}
+
+impl Arm for Timed {
+    fn period(&self) -> f64 {
+        self.arm.period()
+    }
+    fn measure(&mut self) -> Result<Measurement, ArmError> {
+        self.arm.measure()
+    }
+    fn command(&mut self, command: &HybridCommand) -> Result<Measurement, ArmError> {
+        let measurement = self.arm.command(command);
+        let now = Instant::now();
+        if let Some(last) = self.last {
+            self.periods.push((now - last).as_secs_f64() * 1e6);
+        }
+        self.last = Some(now);
+        measurement
+    }
+    fn stop(&mut self) -> Result<(), ArmError> {
+        // The time between tasks is no control period.
+        self.last = None;
+        self.arm.stop()
+    }
+    fn is_stopped(&self) -> bool {
+        self.arm.is_stopped()
+    }
+    fn accuracy(&self) -> Accuracy {
+        self.arm.accuracy()
+    }
+}
+
+fn percentile(sorted: &[f64], p: usize) -> f64 {
+    sorted[(sorted.len() * p / 100).min(sorted.len() - 1)]
 }
 
 fn ticks(c: &mut Criterion) {
-    let program = program();
-    let phases = phases();
+    let mut program = program();
+    let start = program.states["corner_on_tower"].pose;
     // Criterion's many iterations would slide the corner off the tower: each batch restarts
-    // the phase from its state.
-    let (_, state, command, watch) = &phases[0];
+    // from the state, 300 ticks into the slide.
     c.bench_function(
-        "exec tick (real models, corner sliding on the tower)",
+        "sim tick with friction 0.3 (real models, corner sliding on the tower)",
         |b| {
             b.iter_batched_ref(
                 || {
-                    let mut arm = arm_at(&program, state);
+                    let mut arm = arm(&program, 0.3, start);
                     for _ in 0..300 {
-                        tick(&mut arm, &program, command, *watch);
+                        arm.command(&slide()).expect("tick");
                     }
                     arm
                 },
-                |arm| tick(arm, &program, command, *watch),
+                |arm| black_box(arm.command(black_box(&slide())).expect("tick")),
                 criterion::BatchSize::SmallInput,
             )
         },
     );
-    let mut times: Vec<f64> = Vec::new();
-    for (name, state, command, watch) in &phases {
-        let mut arm = arm_at(&program, state);
-        for _ in 0..300 {
-            tick(&mut arm, &program, command, *watch);
-        }
-        let mut phase: Vec<f64> = (0..5_000)
-            .map(|_| {
-                let start = Instant::now();
-                black_box(tick(&mut arm, &program, command, *watch));
-                start.elapsed().as_secs_f64() * 1e6
-            })
-            .collect();
-        phase.sort_by(f64::total_cmp);
+    let mut all: Vec<f64> = Vec::new();
+    for mu in [0.0, 0.3, 0.6] {
+        let task = program.task(None).expect("a task").clone();
+        let begin = program.start_pose(&task).expect("start");
+        let mut timed = Timed {
+            arm: arm(&program, mu, begin),
+            last: None,
+            periods: Vec::new(),
+        };
+        let report = exec::run(&mut program, &mut timed, &RunOptions::default()).expect("runs");
+        assert!(report.success, "at μ {mu}: {:?}", report.failure);
+        let mut periods = timed.periods;
+        periods.sort_by(f64::total_cmp);
         println!(
-            "exec tick, {name}: p50 {:.1} µs, p99 {:.1} µs",
-            phase[phase.len() / 2],
-            phase[phase.len() * 99 / 100]
+            "exec tick, peg_in_hole.skill at μ {mu} ({} periods): p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            periods.len(),
+            percentile(&periods, 50),
+            percentile(&periods, 99),
+            periods[periods.len() - 1]
         );
-        times.extend(phase);
+        all.extend(periods);
     }
-    times.sort_by(f64::total_cmp);
+    all.sort_by(f64::total_cmp);
     println!(
-        "exec tick over {} ticks of the three phases: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
-        times.len(),
-        times[times.len() / 2],
-        times[times.len() * 99 / 100],
-        times[times.len() - 1]
+        "exec tick over all {} periods: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+        all.len(),
+        percentile(&all, 50),
+        percentile(&all, 99),
+        all[all.len() - 1]
     );
 }
 

@@ -1,4 +1,4 @@
-//! The backend an interpreter drives (DESIGN §7): one hybrid motion command per control period,
+//! The backend an interpreter drives: one hybrid motion command per control period,
 //! answered by one measurement. The trait is shaped as a request/reply per period so that a
 //! remote arm (newline-delimited JSON over TCP, [`remote`], [`protocol`], docs/protocol.md)
 //! implements it with one message each way.

@@ -1,4 +1,4 @@
-//! The remote arm (DESIGN §7): the [`Arm`] trait over TCP, one request and one reply per call
+//! The remote arm: the [`Arm`] trait over TCP, one request and one reply per call
 //! ([`super::protocol`], docs/protocol.md), std::net and blocking I/O with a deadline per reply.
 //!
 //! Any fault — a refused connection, a closed connection, a late, malformed or out-of-order

@@ -1,5 +1,5 @@
-//! Recovery from execution errors (paper §5.4, DESIGN §7): a twist that removes the unintended
-//! contacts while keeping the intended ones, from the LP
+//! Recovery from execution errors (paper §5.4; docs/dof.md, "The recovery LP"): a twist that
+//! removes the unintended contacts while keeping the intended ones, from the LP
 //!
 //! ```text
 //! max τ  s.t.  A_keep t = 0,  A_remove t ≥ τ,  |t_i| ≤ 1,  τ ≤ 1
