@@ -294,9 +294,7 @@ impl SimArm {
             .filter_map(vertex)
             .collect();
         let real = |c: &&contact::Contact| {
-            c.gap >= -allowance
-                || vertex(c).is_none_or(|v| !held_within.contains(&v))
-                || std::env::var("NORULE").is_ok()
+            c.gap >= -allowance || vertex(c).is_none_or(|v| !held_within.contains(&v))
         };
         self.rows.extend(set.regular().filter(real).map(row));
         for g in 0..set.groups.len() {
