@@ -169,7 +169,10 @@ fn the_box_corner_program_survives_perturbations_and_replay_is_reported() {
 
 /// `apo compile`s a demonstration into a scratch directory `name`; returns the program's path.
 fn compiled(name: &str, demo: &Path, extra: &[&str]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("apo-exec-{}-{name}", std::process::id()));
+    // Tests run in parallel and may compile the same demonstration: each call its own directory.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let dir = std::env::temp_dir().join(format!("apo-exec-{}-{name}-{call}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
     let program = dir.join("program.skill");
