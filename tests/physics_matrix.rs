@@ -289,6 +289,30 @@ fn both_programs_run_unperturbed_on_the_simulator_with_friction_and_clearance() 
 }
 
 #[test]
+fn the_compiled_shipped_examples_run_on_the_simulator_with_friction_and_clearance() {
+    for name in apo::synth::EXAMPLES {
+        let program = scratch().join(format!("{name}.skill"));
+        let output = Command::new(APO)
+            .args(["compile", "-o"])
+            .arg(&program)
+            .arg(root().join(format!("examples/{name}/scene.toml")))
+            .output()
+            .expect("apo compile starts");
+        assert!(
+            output.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        // The t-slot's slide along the tower top tilts on the wrist under friction while its
+        // stem is half over the slot: the slide must not take that for the end of its support.
+        for mu in [0.3, 0.6] {
+            let (success, text) = on_sim("run", &program, mu, None);
+            assert!(success, "{name} at μ {mu}: {text}");
+        }
+    }
+}
+
+#[test]
 fn both_programs_run_unperturbed_on_the_mujoco_driver_at_friction_0_3_and_0_6() {
     let programs = [compiled_recording().to_path_buf(), papers_program()];
     std::thread::scope(|scope| {

@@ -72,6 +72,9 @@ pub(super) struct Context {
     pub target: Option<Target>,
     /// The start state's contacts at its declared pose (environment frame), and that pose.
     pub source: Option<(Vec<PointContact>, Pose)>,
+    /// Per source contact: whether its point is a vertex of the held part (a body point that
+    /// stays the contact as the part slides), not a point that slides over the part.
+    pub held_vertices: Vec<bool>,
 }
 
 /// A statement's target state, as its motions see it.
@@ -257,17 +260,29 @@ impl Watch {
             .map_or(Vec::new(), Cond::rising_force_thresholds);
         let press = motion.press.map(|(dir, _)| {
             // The points pressed on: the start state's contacts that the press pushes into, in
-            // the held frame; else the turn's centre or the origin.
-            let mut points: Vec<Point> = context
+            // the held frame; of those, the held part's vertices when there are any (an edge's
+            // or a face's contact point slides over the part, and a part that tilts on the
+            // support dips where that point was carried); else the turn's centre or the origin.
+            let pushed: Vec<(Point, bool)> = context
                 .source
                 .iter()
                 .flat_map(|(contacts, pose)| {
                     contacts
                         .iter()
-                        .filter(|c| c.normal.dot(&dir) < -1e-6)
-                        .map(|c| pose.inverse_transform_point(&c.point))
+                        .enumerate()
+                        .filter(|(_, c)| c.normal.dot(&dir) < -1e-6)
+                        .map(|(i, c)| {
+                            let vertex = context.held_vertices.get(i).copied().unwrap_or(false);
+                            (pose.inverse_transform_point(&c.point), vertex)
+                        })
                         .collect::<Vec<_>>()
                 })
+                .collect();
+            let any_vertex = pushed.iter().any(|(_, vertex)| *vertex);
+            let mut points: Vec<Point> = pushed
+                .into_iter()
+                .filter(|(_, vertex)| *vertex || !any_vertex)
+                .map(|(p, _)| p)
                 .collect();
             if points.is_empty() {
                 let centre = match motion.angular {

@@ -352,6 +352,14 @@ impl Interpreter<'_> {
                     s.signature.pose,
                 )
             }),
+            held_vertices: states.get(&self.current).map_or(Vec::new(), |s| {
+                s.signature
+                    .contacts
+                    .contacts
+                    .iter()
+                    .map(|c| matches!(c.held_feature, crate::contact::Feature::Vertex(_)))
+                    .collect()
+            }),
         }
     }
 
