@@ -357,34 +357,32 @@ fn on_the_simulator_both_programs_succeed_from_19_of_20_perturbed_starts_at_ever
     }
 }
 
-#[test]
-#[ignore = "minutes: .ci/run runs it"]
-fn on_the_mujoco_driver_both_programs_succeed_from_19_of_20_perturbed_starts_at_friction_0_3() {
+/// Both programs on the MuJoCo driver at friction `mu`: at least `needed` of 20 seeds each.
+fn mujoco_matrix(mu: f64, needed: u64) {
     let real = compiled_recording();
-    assert_seeds("MuJoCo μ 0.3: real recording", mujoco_seeds(), 19, |seed| {
-        on_mujoco(real, 0.3, Some(seed))
-    });
+    assert_seeds(
+        &format!("MuJoCo μ {mu}: real recording"),
+        mujoco_seeds(),
+        needed,
+        |seed| on_mujoco(real, mu, Some(seed)),
+    );
     let papers = papers_program();
     assert_seeds(
-        "MuJoCo μ 0.3: peg_in_hole.skill",
+        &format!("MuJoCo μ {mu}: peg_in_hole.skill"),
         mujoco_seeds(),
-        19,
-        |seed| on_mujoco(&papers, 0.3, Some(seed)),
+        needed,
+        |seed| on_mujoco(&papers, mu, Some(seed)),
     );
 }
 
 #[test]
 #[ignore = "minutes: .ci/run runs it"]
+fn on_the_mujoco_driver_both_programs_succeed_from_19_of_20_perturbed_starts_at_friction_0_3() {
+    mujoco_matrix(0.3, 19);
+}
+
+#[test]
+#[ignore = "minutes: .ci/run runs it"]
 fn on_the_mujoco_driver_both_programs_succeed_from_15_of_20_perturbed_starts_at_friction_0_6() {
-    let real = compiled_recording();
-    assert_seeds("MuJoCo μ 0.6: real recording", mujoco_seeds(), 15, |seed| {
-        on_mujoco(real, 0.6, Some(seed))
-    });
-    let papers = papers_program();
-    assert_seeds(
-        "MuJoCo μ 0.6: peg_in_hole.skill",
-        mujoco_seeds(),
-        15,
-        |seed| on_mujoco(&papers, 0.6, Some(seed)),
-    );
+    mujoco_matrix(0.6, 15);
 }

@@ -23,7 +23,6 @@ use super::report::TraceRow;
 use super::settings::ExecSettings;
 use crate::arm::{HybridCommand, Measurement, Setpoint};
 use crate::contact;
-use crate::dof::PointContact;
 use crate::geom::{na, Point, Pose, Vector};
 
 /// Why a primitive sequence stopped early: a guard, an `abort`, or the timeout. An interrupt is
@@ -71,10 +70,7 @@ pub(super) struct Context {
     /// configuration a turn ends at, rather than a region it turns within).
     pub target: Option<Target>,
     /// The start state's contacts at its declared pose (environment frame), and that pose.
-    pub source: Option<(Vec<PointContact>, Pose)>,
-    /// Per source contact: whether its point is a vertex of the held part (a body point that
-    /// stays the contact as the part slides), not a point that slides over the part.
-    pub held_vertices: Vec<bool>,
+    pub source: Option<(Vec<contact::Contact>, Pose)>,
 }
 
 /// A statement's target state, as its motions see it.
@@ -269,10 +265,9 @@ impl Watch {
                 .flat_map(|(contacts, pose)| {
                     contacts
                         .iter()
-                        .enumerate()
-                        .filter(|(_, c)| c.normal.dot(&dir) < -1e-6)
-                        .map(|(i, c)| {
-                            let vertex = context.held_vertices.get(i).copied().unwrap_or(false);
+                        .filter(|c| c.normal.dot(&dir) < -1e-6)
+                        .map(|c| {
+                            let vertex = matches!(c.held_feature, contact::Feature::Vertex(_));
                             (pose.inverse_transform_point(&c.point), vertex)
                         })
                         .collect::<Vec<_>>()

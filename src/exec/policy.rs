@@ -341,25 +341,9 @@ impl Interpreter<'_> {
                     singular: s.signature.is_singular(),
                     touching: !s.signature.contacts.contacts.is_empty(),
                 }),
-            source: states.get(&self.current).map(|s| {
-                (
-                    s.signature
-                        .contacts
-                        .contacts
-                        .iter()
-                        .map(|c| c.point_contact())
-                        .collect(),
-                    s.signature.pose,
-                )
-            }),
-            held_vertices: states.get(&self.current).map_or(Vec::new(), |s| {
-                s.signature
-                    .contacts
-                    .contacts
-                    .iter()
-                    .map(|c| matches!(c.held_feature, crate::contact::Feature::Vertex(_)))
-                    .collect()
-            }),
+            source: states
+                .get(&self.current)
+                .map(|s| (s.signature.contacts.contacts.clone(), s.signature.pose)),
         }
     }
 

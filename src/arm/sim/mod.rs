@@ -710,7 +710,9 @@ mod friction_tests {
     fn a_peg_in_a_zero_clearance_slot_is_not_held_up_by_the_rim_its_corners_are_beside() {
         // The t-slot example's T-peg, its stem's corners 0.07 mm down in the block's slot and
         // within the boundary tolerance of the towers' tops beside it: they touch the slot's
-        // walls, not the tops, and a screw motion along the slot takes it in.
+        // walls, not the tops, and a screw motion along the slot takes it in. (This start alone
+        // goes in without the deep-vertex rule too; the jam that rule removed needed the t-slot
+        // demo's whole history, which `tests/cli.rs`'s demo test runs.)
         let model = |name: &str| {
             let path = format!("{}/examples/t-slot/{name}.obj", env!("CARGO_MANIFEST_DIR"));
             let mesh = crate::geom::import::load_mesh(std::path::Path::new(&path)).expect(name);
