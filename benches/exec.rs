@@ -2,7 +2,8 @@
 //! `examples/peg_in_hole.skill`), with friction and a held part 0.2 mm smaller than its model.
 //!
 //! Criterion gives the median of the simulator's tick (hand, contact detection, contact step
-//! with friction cones) while the corner slides along the tower top at μ 0.3. A second pass runs
+//! with friction cones) while the corner slides along the tower top at μ 0.3, and while the peg
+//! is seated in the slot and pressed into its floor (among the most contact candidates). A second pass runs
 //! the whole program through the interpreter at μ 0, 0.3 and 0.6 and times every control period
 //! from one command's return to the next's: the interpreter's work (conditions, watches,
 //! recovery decisions) plus the simulator's tick, i.e. what a real arm's period must hold. It
@@ -35,6 +36,20 @@ fn slide() -> HybridCommand {
             Setpoint::Velocity(10.0),
             Setpoint::Force(3.0),
             Setpoint::Velocity(0.0),
+        ],
+        ..HybridCommand::hold()
+    }
+}
+
+/// Pressing the seated peg into the slot's floor (−y) with 8 N, compliant across, the
+/// orientation held.
+fn press() -> HybridCommand {
+    HybridCommand {
+        linear_axes: na::Matrix3::from_columns(&[Vector::x(), -Vector::y(), Vector::z()]),
+        linear: [
+            Setpoint::Force(0.0),
+            Setpoint::Force(8.0),
+            Setpoint::Force(0.0),
         ],
         ..HybridCommand::hold()
     }
@@ -112,6 +127,28 @@ fn ticks(c: &mut Criterion) {
             )
         },
     );
+    // The peg seated in the slot, pressed into its floor: among the most contact candidates of
+    // the task, where contact detection costs most.
+    let seated = program.states["seated"].pose;
+    let mut seated_contacts = None;
+    c.bench_function(
+        "sim tick with friction 0.3 (real models, peg seated, pressed into the slot floor)",
+        |b| {
+            b.iter_batched_ref(
+                || {
+                    let mut arm = arm(&program, 0.3, seated);
+                    for _ in 0..300 {
+                        arm.command(&press()).expect("tick");
+                    }
+                    seated_contacts = arm.measure().expect("measure").contacts;
+                    arm
+                },
+                |arm| black_box(arm.command(black_box(&press())).expect("tick")),
+                criterion::BatchSize::SmallInput,
+            )
+        },
+    );
+    println!("seated and pressed: {seated_contacts:?} point contacts");
     let mut all: Vec<f64> = Vec::new();
     for mu in [0.0, 0.3, 0.6] {
         let task = program.task(None).expect("a task").clone();
@@ -123,10 +160,11 @@ fn ticks(c: &mut Criterion) {
         };
         let report = exec::run(&mut program, &mut timed, &RunOptions::default()).expect("runs");
         assert!(report.success, "at μ {mu}: {:?}", report.failure);
+        let clarabel = timed.arm.clarabel_ticks();
         let mut periods = timed.periods;
         periods.sort_by(f64::total_cmp);
         println!(
-            "exec tick, peg_in_hole.skill at μ {mu} ({} periods): p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            "exec tick, peg_in_hole.skill at μ {mu} ({} periods, {clarabel} through clarabel): p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
             periods.len(),
             percentile(&periods, 50),
             percentile(&periods, 99),

@@ -24,6 +24,9 @@ pub fn solve(
     solve_with(p, q, a, b, cones, Accuracy::Analysis)
 }
 
+/// The feasibility and gap tolerance of a [`Accuracy::Control`] solve.
+pub const CONTROL_TOLERANCE: f64 = 1e-7;
+
 /// How exact a solve must be.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Accuracy {
@@ -44,6 +47,29 @@ pub fn solve_with(
     cones: &[SupportedConeT<f64>],
     accuracy: Accuracy,
 ) -> Result<Solution, String> {
+    Ok(match solve_primal_dual(p, q, a, b, cones, accuracy)? {
+        Some(PrimalDual { x, .. }) => Solution::Solved(x),
+        None => Solution::Infeasible,
+    })
+}
+
+/// A solution with its multipliers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrimalDual {
+    pub x: Vec<f64>,
+    /// The multipliers of `Ax + s = b`: `Px + q + Aᵀz = 0`, `z` in the dual cones.
+    pub z: Vec<f64>,
+}
+
+/// [`solve_with`] that also gives the multipliers; `None` when the problem is infeasible.
+pub fn solve_primal_dual(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+    accuracy: Accuracy,
+) -> Result<Option<PrimalDual>, String> {
     let settings = match accuracy {
         Accuracy::Analysis => DefaultSettings {
             verbose: false,
@@ -51,9 +77,9 @@ pub fn solve_with(
         },
         Accuracy::Control => DefaultSettings {
             verbose: false,
-            tol_gap_abs: 1e-7,
-            tol_gap_rel: 1e-7,
-            tol_feas: 1e-7,
+            tol_gap_abs: CONTROL_TOLERANCE,
+            tol_gap_rel: CONTROL_TOLERANCE,
+            tol_feas: CONTROL_TOLERANCE,
             equilibrate_enable: false,
             iterative_refinement_enable: false,
             presolve_enable: false,
@@ -65,12 +91,11 @@ pub fn solve_with(
         .map_err(|error| format!("setup failed: {error}"))?;
     solver.solve();
     match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            Ok(Solution::Solved(solver.solution.x.clone()))
-        }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            Ok(Solution::Infeasible)
-        }
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(Some(PrimalDual {
+            x: std::mem::take(&mut solver.solution.x),
+            z: std::mem::take(&mut solver.solution.z),
+        })),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
         other => Err(format!("{other:?}")),
     }
 }

@@ -94,7 +94,8 @@ impl<'a> Detector<'a> {
             }
             let p = self.held.vertices[v];
             for u in 0..self.env.vertices.len() {
-                if self.env.vertex_convex[u] && (self.env.vertices[u] - p).norm() <= mu {
+                if self.env.vertex_convex[u] && (self.env.vertices[u] - p).norm_squared() <= mu * mu
+                {
                     at_vertex.insert((v, u));
                     let mut alternatives = Vec::new();
                     for f in self.env.vertex_faces(u) {
@@ -128,6 +129,9 @@ impl<'a> Detector<'a> {
                     continue;
                 }
                 let g = &self.env_edges[e];
+                if !near_segment(&p, g, mu) {
+                    continue;
+                }
                 let (distance, s) = point_line(&p, &g.start, &g.end);
                 if distance > mu || s < mu || s > g.vector().norm() - mu {
                     continue;
@@ -159,6 +163,9 @@ impl<'a> Detector<'a> {
                     continue;
                 }
                 let g = &self.held_edges[e];
+                if !near_segment(&p, g, mu) {
+                    continue;
+                }
                 let (distance, s) = point_line(&p, &g.start, &g.end);
                 if distance > mu || s < mu || s > g.vector().norm() - mu {
                     continue;
@@ -224,13 +231,10 @@ impl<'a> Detector<'a> {
                 continue;
             }
             for f in 0..self.env.faces.len() {
-                let pair = (ContactKind::VF, Feature::Vertex(v), Feature::Face(f));
-                if self.taken.contains(&pair) {
-                    continue;
-                }
                 // Cheapest test first: most pairs are far apart.
                 let c = vertex_face_geometry(self.held, self.env, v, f);
                 if c.gap.abs() <= self.settings.tolerance
+                    && !self.taken.contains(&c.pair())
                     && self
                         .env
                         .face_contains(f, &c.point, self.settings.boundary_tolerance)
@@ -248,12 +252,9 @@ impl<'a> Detector<'a> {
                 continue;
             }
             for g in 0..self.held.shape.faces.len() {
-                let pair = (ContactKind::FV, Feature::Face(g), Feature::Vertex(u));
-                if self.taken.contains(&pair) {
-                    continue;
-                }
                 let c = face_vertex_geometry(self.held, self.env, u, g);
                 if c.gap.abs() <= self.settings.tolerance
+                    && !self.taken.contains(&c.pair())
                     && self
                         .held
                         .face_contains(g, &c.point, self.settings.boundary_tolerance)
@@ -445,6 +446,15 @@ impl<'a> Detector<'a> {
             && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
         valid.then_some(c)
     }
+}
+
+/// Whether `p` lies within `reach` of the box around edge `g`: a cheap test before the
+/// point-line distance, which most vertex-edge pairs fail.
+fn near_segment(p: &Point, g: &EdgeGeometry, reach: f64) -> bool {
+    (0..3).all(|k| {
+        let (a, b) = (g.start[k], g.end[k]);
+        p[k] >= a.min(b) - reach && p[k] <= a.max(b) + reach
+    })
 }
 
 /// An edge leaving a vertex: its unit direction and, for a convex edge, a direction from it into

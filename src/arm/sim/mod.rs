@@ -26,6 +26,7 @@
 //! [`super::world::World`].
 
 mod step;
+mod warm;
 
 use super::world::World;
 use super::{Accuracy, Arm, ArmError, HybridCommand, Measurement, Setpoint, Wrench};
@@ -101,6 +102,8 @@ pub struct SimArm {
     allowance_ticks: usize,
     /// Ticks whose step clarabel solved (the shortcut did not answer).
     clarabel_ticks: usize,
+    /// The contact modes of the last tick's step, the next one's first guess.
+    modes: Vec<warm::Mode>,
     /// Ticks whose overlapping contacts were resolved without friction.
     frictionless_ticks: usize,
 }
@@ -131,6 +134,7 @@ impl SimArm {
             rows: Vec::new(),
             allowance_ticks: 0,
             clarabel_ticks: 0,
+            modes: Vec::new(),
             frictionless_ticks: 0,
         }
     }
@@ -336,8 +340,10 @@ impl SimArm {
                     friction,
                     ..self.step()
                 };
-                match step.solve(epsilon, bounded) {
-                    Ok(Some((u, by_clarabel))) => {
+                match step.solve(epsilon, bounded, &self.modes) {
+                    Ok(Some(solved)) => {
+                        let (u, by_clarabel) = (solved.twist, solved.by_clarabel);
+                        self.modes = solved.modes;
                         self.allowance_ticks += usize::from(epsilon > 0.0);
                         self.clarabel_ticks += usize::from(by_clarabel);
                         self.frictionless_ticks += usize::from(friction != self.settings.friction);
@@ -472,7 +478,11 @@ mod tests {
         let arm = tilted_box_with_hand_offset([0.0, 0.0], [0.5, -0.3, -2.0, 0.0, 0.0, 0.0]);
         let step = arm.step();
         let (shortcut, _) = step.active_set(0.0, true).expect("shortcut");
-        let qp = step.clarabel(0.0, true).expect("solves").expect("feasible");
+        let qp = step
+            .clarabel(0.0, true)
+            .expect("solves")
+            .expect("feasible")
+            .twist;
         for k in 0..6 {
             assert!((shortcut[k] - qp[k]).abs() < 1e-5, "{shortcut:?} vs {qp:?}");
         }
@@ -482,46 +492,108 @@ mod tests {
 
     proptest::proptest! {
         #[test]
-        fn the_steps_shortcut_answers_only_with_clarabels_optimum(
+        fn the_steps_guesses_answer_only_with_clarabels_optimum(
             tilt in proptest::array::uniform2(-0.1f64..0.1),
             shift in proptest::array::uniform3(-3.0f64..3.0),
             turn in proptest::array::uniform3(-0.1f64..0.1),
+            nudge in proptest::array::uniform3(-0.05f64..0.05),
             epsilon in proptest::sample::select(vec![0.0, 0.05]),
             friction in proptest::sample::select(vec![0.0, 0.3, 0.6]),
             bounded: bool,
         ) {
+            // Last tick: the shortcut, and clarabel's modes, at one hand offset; this tick: the
+            // hand a little further, from those modes.
             let hand = [shift[0], shift[1], shift[2], turn[0], turn[1], turn[2]];
             let mut arm = tilted_box_with_hand_offset(tilt, hand);
             arm.settings.friction = friction;
-            let free = arm.free_twist();
             let step = arm.step();
             if let Some(shortcut) = step.shortcut(epsilon, bounded) {
-                let qp = step.clarabel(epsilon, bounded).expect("solves");
-                let qp = qp.expect("the shortcut's twist is feasible, so is the problem");
-                // Feasible, and no more spring energy than clarabel's answer (which is exact
-                // to its control accuracy only): the minimum.
-                let stiffness = arm.stiffness();
-                let energy = |u: &[f64; 6]| -> f64 {
-                    (0..6).map(|k| 0.5 * stiffness[k] * (u[k] - free[k]).powi(2)).sum()
-                };
-                for r in &arm.rows {
-                    let slip = dot6(&r.tangents[0], &shortcut).hypot(dot6(&r.tangents[1], &shortcut));
-                    proptest::prop_assert!(
-                        r.gap + dot6(&r.a, &shortcut) + epsilon >= friction * slip - 1e-9
-                    );
-                }
-                proptest::prop_assert!(
-                    energy(&shortcut) <= energy(&qp) + 1e-6,
-                    "{:?} vs {:?}", shortcut, qp
-                );
-                for k in 0..6 {
-                    proptest::prop_assert!(
-                        (shortcut[k] - qp[k]).abs() < 1e-3,
-                        "{:?} vs {:?}", shortcut, qp
-                    );
-                }
+                assert_clarabels_minimum(&arm, &shortcut, epsilon, bounded, 1e-9)?;
+            }
+            let Some(last) = step.clarabel(epsilon, bounded).expect("solves") else {
+                return Ok(());
+            };
+            let guess = step.modes_at(&last.twist, epsilon, Some(&last.multipliers));
+            let moved = std::array::from_fn(|k| hand[k] + if k < 3 { nudge[k] } else { 0.0 });
+            let mut arm = tilted_box_with_hand_offset(tilt, moved);
+            arm.settings.friction = friction;
+            let step = arm.step();
+            if let Some((warm, _)) = step.solve_from_modes(&guess, epsilon, bounded) {
+                // Held to clarabel's own tolerance, not the shortcut's.
+                assert_clarabels_minimum(&arm, &warm, epsilon, bounded, 1e-7)?;
             }
         }
+    }
+
+    /// `u` is feasible (every cone held to `slack`) and has no more spring energy than
+    /// clarabel's answer (which is exact to its control accuracy only): the minimum.
+    fn assert_clarabels_minimum(
+        arm: &SimArm,
+        u: &[f64; 6],
+        epsilon: f64,
+        bounded: bool,
+        slack: f64,
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let qp = arm
+            .step()
+            .clarabel(epsilon, bounded)
+            .expect("solves")
+            .expect("the twist is feasible, so is the problem")
+            .twist;
+        let (free, stiffness, friction) =
+            (arm.free_twist(), arm.stiffness(), arm.settings.friction);
+        let energy = |u: &[f64; 6]| -> f64 {
+            (0..6)
+                .map(|k| 0.5 * stiffness[k] * (u[k] - free[k]).powi(2))
+                .sum()
+        };
+        for r in &arm.rows {
+            let slip = dot6(&r.tangents[0], u).hypot(dot6(&r.tangents[1], u));
+            proptest::prop_assert!(r.gap + dot6(&r.a, u) + epsilon >= friction * slip - slack);
+        }
+        proptest::prop_assert!(energy(u) <= energy(&qp) + 1e-6, "{:?} vs {:?}", u, qp);
+        for k in 0..6 {
+            proptest::prop_assert!((u[k] - qp[k]).abs() < 1e-3, "{:?} vs {:?}", u, qp);
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn sliding_on_the_table_with_friction_takes_the_last_ticks_modes_not_clarabel() {
+        let mut arm = box_over_floor(0.0);
+        arm.settings.friction = 0.3;
+        // Pressed down 5 N while the hand drags it along x at 10 mm/s: every contact slips.
+        let command = HybridCommand {
+            linear: [
+                Setpoint::Velocity(10.0),
+                Setpoint::Velocity(0.0),
+                Setpoint::Force(5.0),
+            ],
+            linear_axes: na::Matrix3::from_columns(&[Vector::x(), Vector::y(), -Vector::z()]),
+            ..HybridCommand::hold()
+        };
+        let start = arm.clarabel_ticks();
+        let mut last = arm.measure().expect("measure");
+        for _ in 0..2000 {
+            last = arm.command(&command).expect("tick");
+        }
+        assert!(last.pose.translation.vector.x > 10.0, "{:?}", last.pose);
+        // Sliding, friction is μ times the press (the spring lags the hand to pull it along).
+        assert!(
+            (last.wrench.force.z - 5.0).abs() < 0.05,
+            "{:?}",
+            last.wrench
+        );
+        assert!(
+            (last.wrench.force.x + 1.5).abs() < 0.05,
+            "{:?}",
+            last.wrench
+        );
+        assert!(
+            arm.clarabel_ticks() - start <= 5,
+            "{} of 2000 ticks went to clarabel",
+            arm.clarabel_ticks() - start
+        );
     }
 
     #[test]

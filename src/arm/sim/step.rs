@@ -11,8 +11,10 @@
 //! its full μ times the normal force. (The relaxation lifts a slipping contact off by μ times its
 //! slip per tick, a few thousandths of a millimetre at sliding speeds; the press puts it back.)
 //!
-//! clarabel solves the QP or SOCP; before it, a shortcut guesses the binding contacts and
-//! their mode and accepts its twist only if it satisfies the optimality conditions exactly:
+//! clarabel solves the QP or SOCP; before it, two guesses, each accepted only if its twist
+//! satisfies the optimality conditions. First the previous tick's contact modes (see the
+//! `warm` module: most ticks keep them). Then a shortcut that guesses the binding contacts and
+//! their mode afresh:
 //! - frictionless: a few active-set steps from the rows the free twist violates;
 //! - with friction, on those steps' binding rows: all of them sticking (the twist that keeps
 //!   their points still; accepted if every contact force lies in its cone), or all of them
@@ -26,9 +28,9 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SupportedConeT::{self, NonnegativeConeT, SecondOrderConeT};
 
+use super::warm::Mode;
 use crate::arm::ArmError;
 use crate::geom::na;
-use crate::solver::Solution;
 
 /// Rotations enter the step as `L · ω` so that both blocks of the twist are in millimetres.
 pub(super) const ROTATION_SCALE: f64 = 50.0;
@@ -75,6 +77,28 @@ pub(super) struct Step<'a> {
     pub friction: f64,
 }
 
+/// The least-energy twist under equalities, their multipliers, and the pseudo-inverse of the
+/// rows in the spring's metric (`B⁺`, 6 × rows) that gave them.
+pub(super) struct LeastEnergy {
+    pub twist: [f64; 6],
+    pub multipliers: Vec<f64>,
+    pub pseudo_inverse: na::DMatrix<f64>,
+}
+
+/// clarabel's twist and the multipliers of each row's cone.
+pub(super) struct Optimum {
+    pub twist: [f64; 6],
+    pub multipliers: Vec<f64>,
+}
+
+/// A solved step.
+pub(super) struct Solved {
+    pub twist: [f64; 6],
+    /// Each row's contact mode in it, the next tick's guess.
+    pub modes: Vec<Mode>,
+    pub by_clarabel: bool,
+}
+
 /// `r · u = rhs`, a row held with equality in a shortcut's guess.
 type Equality = ([f64; 6], f64);
 
@@ -84,12 +108,34 @@ pub(super) fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
 
 impl Step<'_> {
     /// The step's twist with contacts allowed to rest `epsilon` deep, within the step bounds when
-    /// `bounded`, and whether clarabel found it; `None` when no twist satisfies the constraints.
-    pub fn solve(&self, epsilon: f64, bounded: bool) -> Result<Option<([f64; 6], bool)>, ArmError> {
-        match self.shortcut(epsilon, bounded) {
-            Some(u) => Ok(Some((u, false))),
-            None => Ok(self.clarabel(epsilon, bounded)?.map(|u| (u, true))),
+    /// `bounded`, tried first from the previous tick's contact modes `guess`; `None` when no
+    /// twist satisfies the constraints.
+    pub fn solve(
+        &self,
+        epsilon: f64,
+        bounded: bool,
+        guess: &[Mode],
+    ) -> Result<Option<Solved>, ArmError> {
+        if let Some((twist, modes)) = self.solve_from_modes(guess, epsilon, bounded) {
+            return Ok(Some(Solved {
+                twist,
+                modes,
+                by_clarabel: false,
+            }));
         }
+        if let Some(twist) = self.shortcut(epsilon, bounded) {
+            let modes = self.modes_at(&twist, epsilon, None);
+            return Ok(Some(Solved {
+                twist,
+                modes,
+                by_clarabel: false,
+            }));
+        }
+        Ok(self.clarabel(epsilon, bounded)?.map(|optimum| Solved {
+            modes: self.modes_at(&optimum.twist, epsilon, Some(&optimum.multipliers)),
+            twist: optimum.twist,
+            by_clarabel: true,
+        }))
     }
 
     /// The shortcut's twist, or `None` when clarabel must decide.
@@ -118,13 +164,13 @@ impl Step<'_> {
         self.free[j].abs() + STEP_MARGIN
     }
 
-    fn within_bounds(&self, u: &[f64; 6], bounded: bool) -> bool {
+    pub(super) fn within_bounds(&self, u: &[f64; 6], bounded: bool) -> bool {
         u.iter().all(|x| x.is_finite()) && (!bounded || (0..6).all(|j| u[j].abs() <= self.bound(j)))
     }
 
     /// How far `u` opens row `r`'s gap beyond what its cone needs (negative: violated). A NaN
     /// (degenerate geometry) counts as violated.
-    fn slack(&self, r: &Row, u: &[f64; 6], epsilon: f64) -> f64 {
+    pub(super) fn slack(&self, r: &Row, u: &[f64; 6], epsilon: f64) -> f64 {
         let normal = r.gap + dot6(&r.a, u) + epsilon;
         let slip = if self.friction == 0.0 {
             0.0
@@ -172,7 +218,11 @@ impl Step<'_> {
                 .iter()
                 .map(|&i| (self.rows[i].a, -self.rows[i].gap - epsilon))
                 .collect();
-            let (u, multipliers) = self.least_energy(&equalities)?;
+            let LeastEnergy {
+                twist: u,
+                multipliers,
+                ..
+            } = self.least_energy(&equalities, None, ROW_SLACK)?;
             let pulling = (0..active.len())
                 .filter(|&i| multipliers[i] < -MULTIPLIER_SLACK)
                 .min_by(|&i, &j| multipliers[i].total_cmp(&multipliers[j]));
@@ -205,7 +255,11 @@ impl Step<'_> {
             equalities.push((r.tangents[0], 0.0));
             equalities.push((r.tangents[1], 0.0));
         }
-        let (u, forces) = self.least_energy(&equalities)?;
+        let LeastEnergy {
+            twist: u,
+            multipliers: forces,
+            ..
+        } = self.least_energy(&equalities, None, ROW_SLACK)?;
         let in_cones = forces.chunks(3).all(|f| {
             f[0] >= -MULTIPLIER_SLACK && f[1].hypot(f[2]) <= self.friction * f[0] + MULTIPLIER_SLACK
         });
@@ -245,7 +299,11 @@ impl Step<'_> {
                     (row, -r.gap - epsilon)
                 })
                 .collect();
-            let (u, normal_forces) = self.least_energy(&equalities)?;
+            let LeastEnergy {
+                twist: u,
+                multipliers: normal_forces,
+                ..
+            } = self.least_energy(&equalities, None, ROW_SLACK)?;
             if normal_forces.iter().any(|&f| f < -MULTIPLIER_SLACK) {
                 return None;
             }
@@ -262,37 +320,41 @@ impl Step<'_> {
         None
     }
 
-    /// The least-energy twist holding every `r · u = rhs`, and the rows' multipliers; `None` if
-    /// the rows contradict each other. In the spring's metric (u = free + K^-½ w, B = R K^-½)
-    /// it is w = B⁺ h with h = rhs − R free, and λ = (B⁺)ᵀ B⁺ h; dependent rows (a face on a
-    /// face) are why it is a pseudo-inverse.
-    fn least_energy(&self, equalities: &[Equality]) -> Option<([f64; 6], Vec<f64>)> {
-        if equalities.is_empty() {
-            return Some((self.free, Vec::new()));
-        }
+    /// The least-energy twist holding every `r · u = rhs` to within `slack`, and the rows'
+    /// multipliers; `None` if the rows contradict each other. In the spring's metric
+    /// (u = free + K^-½ w, B = R K^-½) it is w = B⁺ h with h = rhs − R free, and λ = (B⁺)ᵀ B⁺ h;
+    /// dependent rows (a face on a face) are why it is a pseudo-inverse. Their forces are then
+    /// not unique: of all that balance the spring, λ is the one nearest `reference` (the least
+    /// without one).
+    pub(super) fn least_energy(
+        &self,
+        equalities: &[Equality],
+        reference: Option<&[f64]>,
+        slack: f64,
+    ) -> Option<LeastEnergy> {
         let scale = self.stiffness.map(|k| k.sqrt().recip());
         let b = na::DMatrix::from_fn(equalities.len(), 6, |i, k| equalities[i].0[k] * scale[k]);
         let h = na::DVector::from_fn(equalities.len(), |i, _| {
             equalities[i].1 - dot6(&equalities[i].0, &self.free)
         });
-        // (A convergence threshold of f64::EPSILON can stop nalgebra's iteration with the
-        // singular vectors off by 1e-4; 1e-13 converges to working precision.)
-        let svd = b.try_svd(true, true, SVD_CONVERGENCE, 200)?;
-        let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
-        let w = &pseudo_inverse * &h;
-        let multipliers = (pseudo_inverse.transpose() * &w).as_slice().to_vec();
+        let (w, multipliers, pseudo_inverse) = minimum_norm(b, &h, reference)?;
         let mut u = self.free;
         for k in 0..6 {
             u[k] += scale[k] * w[k];
         }
         let consistent = equalities
             .iter()
-            .all(|(row, rhs)| (dot6(row, &u) - rhs).abs() <= ROW_SLACK);
-        consistent.then_some((u, multipliers))
+            .all(|(row, rhs)| (dot6(row, &u) - rhs).abs() <= slack);
+        consistent.then_some(LeastEnergy {
+            twist: u,
+            multipliers,
+            pseudo_inverse,
+        })
     }
 
-    /// The step through clarabel: a QP without friction, an SOCP with it.
-    pub fn clarabel(&self, epsilon: f64, bounded: bool) -> Result<Option<[f64; 6]>, ArmError> {
+    /// The step through clarabel (a QP without friction, an SOCP with it), and the multipliers
+    /// of each row's cone (zero for rows too far away to bind).
+    pub fn clarabel(&self, epsilon: f64, bounded: bool) -> Result<Option<Optimum>, ArmError> {
         let stiffness = self.stiffness;
         let p = CscMatrix::new(
             6,
@@ -312,15 +374,13 @@ impl Step<'_> {
                 })
                 .sum()
         };
-        let kept: Vec<&Row> = self
-            .rows
-            .iter()
-            .filter(|r| !bounded || r.gap + epsilon < reach(r))
+        let kept: Vec<usize> = (0..self.rows.len())
+            .filter(|&i| !bounded || self.rows[i].gap + epsilon < reach(&self.rows[i]))
             .collect();
         // Rows of `A u + s = b`, with their cones.
         let mut rows: Vec<Equality> = Vec::new();
         let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
-        for r in &kept {
+        for r in kept.iter().map(|&i| &self.rows[i]) {
             rows.push((r.a.map(|x| -x), r.gap + epsilon));
             if mu == 0.0 {
                 cones.push(NonnegativeConeT(1));
@@ -341,12 +401,48 @@ impl Step<'_> {
         }
         let (a, b) = crate::solver::constraint_matrix(&rows);
         let cones = merge_nonnegative(cones);
-        match crate::solver::solve_with(&p, &q, &a, &b, &cones, crate::solver::Accuracy::Control) {
-            Ok(Solution::Solved(x)) => Ok(Some([x[0], x[1], x[2], x[3], x[4], x[5]])),
-            Ok(Solution::Infeasible) => Ok(None),
+        let accuracy = crate::solver::Accuracy::Control;
+        match crate::solver::solve_primal_dual(&p, &q, &a, &b, &cones, accuracy) {
+            Ok(Some(crate::solver::PrimalDual { x, z })) => {
+                let width = if mu == 0.0 { 1 } else { 3 };
+                let mut multipliers = vec![0.0; width * self.rows.len()];
+                for (k, &i) in kept.iter().enumerate() {
+                    multipliers[width * i..width * (i + 1)]
+                        .copy_from_slice(&z[width * k..width * (k + 1)]);
+                }
+                Ok(Some(Optimum {
+                    twist: [x[0], x[1], x[2], x[3], x[4], x[5]],
+                    multipliers,
+                }))
+            }
+            Ok(None) => Ok(None),
             Err(status) => Err(ArmError::Solver { status }),
         }
     }
+}
+
+/// The least-norm `w` with `B w = h` (least squares where the rows are dependent), the
+/// multipliers `λ = (B⁺)ᵀ w` with `Bᵀ λ = w` (of all such the one nearest `reference`), and `B⁺`.
+fn minimum_norm(
+    b: na::DMatrix<f64>,
+    h: &na::DVector<f64>,
+    reference: Option<&[f64]>,
+) -> Option<(na::DVector<f64>, Vec<f64>, na::DMatrix<f64>)> {
+    if b.nrows() == 0 {
+        return Some((na::DVector::zeros(6), Vec::new(), na::DMatrix::zeros(6, 0)));
+    }
+    // (A convergence threshold of f64::EPSILON can stop nalgebra's iteration with the
+    // singular vectors off by 1e-4; 1e-13 converges to working precision.)
+    let svd = b.clone().try_svd(true, true, SVD_CONVERGENCE, 200)?;
+    let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
+    let w = &pseudo_inverse * h;
+    let mut multipliers = pseudo_inverse.transpose() * &w;
+    if let Some(reference) = reference {
+        // λ + (I − B B⁺) λ_ref: the reference's part that the spring does not see.
+        let reference = na::DVector::from_column_slice(reference);
+        multipliers += &reference - &b * (&pseudo_inverse * &reference);
+    }
+    Some((w, multipliers.as_slice().to_vec(), pseudo_inverse))
 }
 
 /// Consecutive non-negative cones as one (clarabel is faster with fewer, larger cones).
