@@ -41,8 +41,10 @@ pub(super) struct Jam {
     pub force: f64,
     /// Where the object stalled.
     pub pose: Pose,
-    /// mm (or rad) of the motion done when it stalled.
-    pub progress: f64,
+    /// mm the hand had travelled when it stalled.
+    pub travelled: f64,
+    /// rad the hand had turned when it stalled.
+    pub turned: f64,
     /// The direction the motion was going (a unit vector; zero for a pure turn).
     pub direction: Vector,
 }
@@ -458,11 +460,12 @@ impl Watch {
             return Some(MotionEnd::Done);
         }
         let force = measurement.wrench.force.norm();
-        (force > self.settings.jam_force).then(|| {
+        (force > self.settings.jam_force).then_some({
             MotionEnd::Jammed(Jam {
                 force,
                 pose: measurement.pose,
-                progress: progress.travelled.max(progress.turned),
+                travelled: progress.travelled,
+                turned: progress.turned,
                 direction: plan.linear_dir,
             })
         })

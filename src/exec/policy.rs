@@ -742,6 +742,15 @@ impl Interpreter<'_> {
     /// The diagnostic of a jam that backing off (`retries` times) did not clear.
     fn jam_problem(&self, jam: &Jam, statement: &Statement, retries: usize) -> Problem {
         let at = jam.pose.translation.vector;
+        let done = match (jam.travelled > 0.0, jam.turned > 0.0) {
+            (_, false) => format!("{:.1} mm", jam.travelled),
+            (false, true) => format!("{:.1}°", jam.turned.to_degrees()),
+            (true, true) => format!(
+                "{:.1} mm and {:.1}°",
+                jam.travelled,
+                jam.turned.to_degrees()
+            ),
+        };
         Problem::error(
             codes::JAM,
             format!("the motion jammed with {:.1} N", jam.force),
@@ -749,8 +758,8 @@ impl Interpreter<'_> {
         .at(
             statement.span(),
             format!(
-                "stalled at [{:.2}, {:.2}, {:.2}] mm, {:.1} into its motion",
-                at.x, at.y, at.z, jam.progress
+                "stalled at [{:.2}, {:.2}, {:.2}] mm, {done} into its motion",
+                at.x, at.y, at.z
             ),
         )
         .help(format!(
