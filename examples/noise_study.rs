@@ -19,6 +19,13 @@ const LEVELS: [(f64, f64); 8] = [
     (3.0, 1.5),
 ];
 
+/// The sequence with the tolerance estimated from the noisy recording itself, and the estimate.
+fn estimating(name: &str, noise: Noise, seed: u64) -> Option<(Vec<Statement>, f64)> {
+    let (mut scene, choice) = synthetic(name)?.scene_estimating(noise, seed).ok()?;
+    let recognition = recognize(&mut scene, &RecognizerSettings::default()).ok()?;
+    Some((recognition.statements(), choice.value))
+}
+
 fn statements(name: &str, noise: Noise, seed: u64) -> Option<Vec<Statement>> {
     let demo = synthetic(name)?;
     let mut scene = demo.scene(noise, seed).ok()?;
@@ -50,6 +57,29 @@ fn main() {
         }
         println!("| {mm} mm / {deg}° | {} |", cells.join(" | "));
         rows.push((format!("{mm}"), vec![]));
+    }
+
+    println!("\nWith the tolerance estimated from each noisy recording (median estimate in mm):\n");
+    println!("| σ position / angle | {} |", EXAMPLES.join(" | "));
+    println!("|---|{}", "---|".repeat(EXAMPLES.len()));
+    for (mm, deg) in LEVELS {
+        let mut cells = Vec::new();
+        for name in EXAMPLES {
+            let truth = statements(name, Noise::NONE, 0).expect("noise-free recognition");
+            let runs: Vec<(bool, f64)> = (1..=seeds)
+                .filter_map(|seed| estimating(name, Noise::new(mm, deg), seed))
+                .map(|(got, tolerance)| (got == truth, tolerance))
+                .collect();
+            let right = runs.iter().filter(|r| r.0).count();
+            let mut tolerances: Vec<f64> = runs.iter().map(|r| r.1).collect();
+            tolerances.sort_by(f64::total_cmp);
+            let median = tolerances
+                .get(tolerances.len() / 2)
+                .copied()
+                .unwrap_or(f64::NAN);
+            cells.push(format!("{right}/{seeds} ({median:.2})"));
+        }
+        println!("| {mm} mm / {deg}° | {} |", cells.join(" | "));
     }
 
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/noise-robustness.svg");

@@ -163,6 +163,12 @@ pub enum AnalysisError {
         model: std::path::PathBuf,
         source: crate::geom::GeometryError,
     },
+    #[error(transparent)]
+    #[diagnostic(
+        code(apo::geometry),
+        help("models must be closed, consistently oriented triangle meshes of a solid; check the export settings of the CAD tool")
+    )]
+    OpenMesh(Box<crate::observe::noise::OpenMesh>),
     #[error("the contact tolerance must be a positive number, got {0}")]
     #[diagnostic(
         code(apo::tolerance),
@@ -191,6 +197,129 @@ impl From<crate::observe::ObserveError> for AnalysisError {
     }
 }
 
+/// An estimated tolerance is this many times the deepest penetration of the raw poses:
+/// penetration sees the noise only where it pushes a part in (as often it pulls one out), and
+/// only as far as the frames happen to reach.
+pub const PENETRATION_MARGIN: f64 = 1.5;
+/// Metres: the least estimated tolerance (a recording with no penetration at all is exact to
+/// its rounding, not to zero).
+pub const MINIMUM_TOLERANCE: f64 = 1e-4;
+
+/// Where a recognition's contact tolerance came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ToleranceSource {
+    /// `--tolerance`.
+    Given,
+    /// The scene file's `tolerance`.
+    Scene,
+    /// [`PENETRATION_MARGIN`] times the recording's deepest penetration.
+    Estimated,
+}
+
+/// A recognition's contact tolerance, where it came from, and what the recording shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToleranceChoice {
+    /// Scene units.
+    pub value: f64,
+    pub source: ToleranceSource,
+    pub penetration: crate::observe::noise::Penetration,
+}
+
+impl ToleranceChoice {
+    /// One line: the tolerance and why, e.g. "tolerance 3.509 mm, estimated: 1.5 × the deepest
+    /// penetration of the raw poses (2.339 mm at frame 40; 13 of 41 frames penetrate)".
+    pub fn describe(&self, unit: &str) -> String {
+        let p = &self.penetration;
+        let shown = if p.penetrating == 0 {
+            format!("no frame of {} penetrates", p.frames)
+        } else {
+            format!(
+                "{} {unit} at frame {}; {} of {} frames penetrate",
+                round(p.depth),
+                p.frame,
+                p.penetrating,
+                p.frames
+            )
+        };
+        let value = round(self.value);
+        match self.source {
+            ToleranceSource::Given => format!(
+                "tolerance {value} {unit}, as given (the deepest penetration of the raw poses: {shown})"
+            ),
+            ToleranceSource::Scene => format!(
+                "tolerance {value} {unit}, the scene's (the deepest penetration of the raw poses: {shown})"
+            ),
+            ToleranceSource::Estimated if p.penetrating == 0 => {
+                format!("tolerance {value} {unit}, estimated: the least apo takes, as {shown}")
+            }
+            ToleranceSource::Estimated => format!(
+                "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the raw poses ({shown})"
+            ),
+        }
+    }
+
+    /// The warning for a given or scene tolerance smaller than the penetrations the data show:
+    /// contacts that deep are missed. `None` when it fits.
+    pub fn too_small(&self, unit: &str) -> Option<(String, String)> {
+        let p = &self.penetration;
+        (self.source != ToleranceSource::Estimated && self.value < p.depth).then(|| {
+            (
+                format!(
+                    "the tolerance {} {unit} is smaller than the deepest penetration the raw poses show ({} {unit} at frame {})",
+                    round(self.value),
+                    round(p.depth),
+                    p.frame
+                ),
+                format!(
+                    "parts cannot interpenetrate, so that depth is tracking error: a tolerance of {} {unit} would fit (leave it out to have it estimated)",
+                    round(PENETRATION_MARGIN * p.depth)
+                ),
+            )
+        })
+    }
+
+    /// The choice as JSON, for reports.
+    pub fn json(&self) -> serde_json::Value {
+        let p = &self.penetration;
+        serde_json::json!({
+            "value": self.value,
+            "source": match self.source {
+                ToleranceSource::Given => "given",
+                ToleranceSource::Scene => "scene",
+                ToleranceSource::Estimated => "estimated",
+            },
+            "deepest_penetration": {
+                "depth": p.depth,
+                "frame": p.frame,
+                "penetrating_frames": p.penetrating,
+                "frames": p.frames,
+            },
+        })
+    }
+}
+
+/// The held and the environment model as polyhedra.
+fn polyhedra(
+    demonstration: &crate::observe::Demonstration,
+) -> Result<(Polyhedron, Polyhedron), AnalysisError> {
+    let polyhedron = |object: &crate::observe::SceneObject| {
+        Polyhedron::from_mesh(&object.mesh).map_err(|source| AnalysisError::Geometry {
+            model: object.model.clone(),
+            source,
+        })
+    };
+    Ok((
+        polyhedron(&demonstration.held)?,
+        polyhedron(&demonstration.environment)?,
+    ))
+}
+
+/// Three decimals, no trailing zeros.
+fn round(x: f64) -> String {
+    let text = format!("{x:.3}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// A loaded demonstration with its polyhedra, ready to analyse frame by frame.
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -199,23 +328,59 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Loads a demonstration and builds its polyhedra. The tolerance is `tolerance` if given,
-    /// else the scene's, else 1 mm.
+    /// Loads a demonstration and builds its polyhedra, with the tolerance of
+    /// [`Scene::load_estimating`].
     pub fn load(path: &std::path::Path, tolerance: Option<f64>) -> Result<Scene, AnalysisError> {
-        let demonstration = crate::observe::load(path)?;
-        let default = 1e-3 / demonstration.units.in_metres();
-        let tolerance = tolerance.or(demonstration.tolerance).unwrap_or(default);
+        Scene::load_estimating(path, tolerance).map(|(scene, _)| scene)
+    }
+
+    /// Loads a demonstration and builds its polyhedra: the tolerance is `tolerance` if given,
+    /// else the scene's, else estimated from the recording's own penetrations (so that a
+    /// program is checked and run at the tolerance it was compiled with); the choice says which
+    /// and why.
+    pub fn load_estimating(
+        path: &std::path::Path,
+        tolerance: Option<f64>,
+    ) -> Result<(Scene, ToleranceChoice), AnalysisError> {
+        Scene::from_demonstration(crate::observe::load(path)?, tolerance)
+    }
+
+    /// [`Scene::load_estimating`] for a demonstration already in memory.
+    pub fn from_demonstration(
+        demonstration: crate::observe::Demonstration,
+        tolerance: Option<f64>,
+    ) -> Result<(Scene, ToleranceChoice), AnalysisError> {
+        // The models as polyhedra first: a model that is no solid is reported as such.
+        let (held, environment) = polyhedra(&demonstration)?;
+        let penetration = crate::observe::noise::penetration(&demonstration)
+            .map_err(|error| AnalysisError::OpenMesh(Box::new(error)))?;
+        let metre = 1.0 / demonstration.units.in_metres();
+        let (value, source) = match (tolerance, demonstration.tolerance) {
+            (Some(value), _) => (value, ToleranceSource::Given),
+            (None, Some(value)) => (value, ToleranceSource::Scene),
+            (None, None) => (
+                (PENETRATION_MARGIN * penetration.depth).max(MINIMUM_TOLERANCE * metre),
+                ToleranceSource::Estimated,
+            ),
+        };
+        let choice = ToleranceChoice {
+            value,
+            source,
+            penetration,
+        };
+        let scene = Scene::assemble(demonstration, held, environment, value)?;
+        Ok((scene, choice))
+    }
+
+    fn assemble(
+        demonstration: crate::observe::Demonstration,
+        held: Polyhedron,
+        environment: Polyhedron,
+        tolerance: f64,
+    ) -> Result<Scene, AnalysisError> {
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(AnalysisError::BadTolerance(tolerance));
         }
-        let polyhedron = |object: &crate::observe::SceneObject| {
-            Polyhedron::from_mesh(&object.mesh).map_err(|source| AnalysisError::Geometry {
-                model: object.model.clone(),
-                source,
-            })
-        };
-        let held = polyhedron(&demonstration.held)?;
-        let environment = polyhedron(&demonstration.environment)?;
         let analyzer = Analyzer::new(held, environment, ContactSettings::new(tolerance));
         Ok(Scene {
             demonstration,

@@ -261,6 +261,27 @@ impl Synthetic {
             .collect()
     }
 
+    /// [`Self::scene`] without its declared tolerance: estimated from the noisy recording
+    /// itself, as for a user's own recording.
+    pub fn scene_estimating(
+        &self,
+        noise: Noise,
+        seed: u64,
+    ) -> Result<
+        (crate::analysis::Scene, crate::analysis::ToleranceChoice),
+        crate::analysis::AnalysisError,
+    > {
+        let scene =
+            self.scene(noise, seed)
+                .map_err(|source| crate::analysis::AnalysisError::Geometry {
+                    model: format!("{}/{}.obj", self.name, self.held_name).into(),
+                    source,
+                })?;
+        let mut demonstration = scene.demonstration;
+        demonstration.tolerance = None;
+        crate::analysis::Scene::from_demonstration(demonstration, None)
+    }
+
     /// The demonstration as if loaded from its scene file, observed with `noise` (frames with
     /// times; the environment fixed at the world origin).
     pub fn scene(

@@ -68,7 +68,14 @@ fn the_shipped_example_analyses_a_seated_peg() {
         "{stdout}"
     );
     assert!(
-        stdout.contains("frame 50 of 55: peg in block, tolerance 3 mm"),
+        stdout.contains("frame 50 of 55: peg in block\n"),
+        "{stdout}"
+    );
+    // The scene's tolerance, and what the recording shows beside it.
+    assert!(
+        stdout.contains(
+            "tolerance 3 mm, the scene's (the deepest penetration of the raw poses: 0.265 mm at frame 52; 35 of 55 frames penetrate)"
+        ),
         "{stdout}"
     );
 }

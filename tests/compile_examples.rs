@@ -58,6 +58,17 @@ fn compile(name: &str, demo: &Path, extra: &[&str]) -> (String, serde_json::Valu
     (stable, report)
 }
 
+/// The statements the paper assigns to the real recording, in order.
+const PAPERS_SEVEN: [&str; 7] = [
+    "make_contact",
+    "slide",
+    "move",
+    "make_contact",
+    "slide_rot",
+    "move_precise",
+    "make_contact",
+];
+
 fn statements(report: &serde_json::Value) -> Vec<String> {
     report["transitions"]
         .as_array()
@@ -71,20 +82,60 @@ fn statements(report: &serde_json::Value) -> Vec<String> {
 fn the_real_recording_compiles_to_the_papers_seven_statements() {
     let demo = root().join("../shared/data/apo-viewer/peg_in_hole.pose.list");
     let (program, report) = compile("real", &demo, &["--tolerance", "3"]);
-    assert_eq!(
-        statements(&report),
-        [
-            "make_contact",
-            "slide",
-            "move",
-            "make_contact",
-            "slide_rot",
-            "move_precise",
-            "make_contact"
-        ]
-    );
+    assert_eq!(statements(&report), PAPERS_SEVEN);
     insta::assert_snapshot!("real_recording_program", program);
     insta::assert_json_snapshot!("real_recording_report", report);
+}
+
+#[test]
+fn the_real_recording_without_a_tolerance_estimates_one_and_compiles_to_the_seven_statements() {
+    let demo = root().join("../shared/data/apo-viewer/peg_in_hole.pose.list");
+    let (program, report) = compile("real-estimated", &demo, &[]);
+    assert_eq!(statements(&report), PAPERS_SEVEN);
+    // At the paper's scenes 13, 20, 20, 23, 33, 33, 38, within one.
+    let frames: Vec<u64> = report["transitions"]
+        .as_array()
+        .expect("transitions")
+        .iter()
+        .map(|t| t["frame"].as_u64().expect("frame"))
+        .collect();
+    for (frame, scene) in frames.iter().zip([13, 20, 20, 23, 33, 33, 38]) {
+        assert!(frame.abs_diff(scene) <= 1, "{frames:?}");
+    }
+    // The tolerance: 1.5 times the deepest penetration the raw poses show, recorded with why.
+    let tolerance = &report["tolerance"];
+    assert_eq!(tolerance["source"], "estimated");
+    let depth = tolerance["deepest_penetration"]["depth"]
+        .as_f64()
+        .expect("depth");
+    assert!((2.0..3.0).contains(&depth), "{tolerance}");
+    assert!((tolerance["value"].as_f64().expect("value") - 1.5 * depth).abs() < 1e-9);
+    insta::assert_snapshot!("real_recording_estimated_program", program);
+}
+
+#[test]
+fn a_tolerance_smaller_than_the_recordings_penetrations_is_warned_about() {
+    let dir = scratch("too-small");
+    let demo = root().join("../shared/data/apo-viewer/peg_in_hole.pose.list");
+    let program = dir.join("program.skill");
+    let cli = apo::cli::Cli::try_parse_from([
+        "apo".into(),
+        "compile".into(),
+        demo.display().to_string(),
+        "-o".into(),
+        program.display().to_string(),
+        "--tolerance".into(),
+        "1".into(),
+    ])
+    .expect("arguments");
+    let output = apo::cli::run(cli).expect("runs");
+    assert!(
+        output.stderr.starts_with(
+            "warning: the tolerance 1 mm is smaller than the deepest penetration the raw poses show (2.339 mm at frame 40)\n  help: parts cannot interpenetrate, so that depth is tracking error: a tolerance of 3.509 mm would fit"
+        ),
+        "{}",
+        output.stderr
+    );
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! The recognizer's target against tracking noise (issue 4): on every shipped synthetic task the
-//! compiled statement sequence is exactly the noise-free one for every seed up to 1 mm / 0.5°.
+//! The recognizer's target against tracking noise: on every shipped synthetic task the compiled
+//! statement sequence is exactly the noise-free one for every seed up to 1 mm / 0.5°, at the
+//! tolerance the task's scene declares and (not yet everywhere) at the one estimated from the
+//! noisy recording.
 //! (`cargo run --release --example noise_study` sweeps further; BENCHMARKS.md has the figures.)
 
 use apo::recognize::{recognize, RecognizerSettings, Statement};
@@ -26,6 +28,49 @@ fn every_seed_is_right_up_to_one_millimetre_and_half_a_degree() {
                     "{name} at {mm} mm / {deg}°, seed {seed}"
                 );
             }
+        }
+    }
+}
+
+/// The sequence with the tolerance estimated from the noisy recording itself (issue 13), and
+/// the estimate.
+fn statements_estimating(name: &str, noise: Noise, seed: u64) -> (Vec<Statement>, f64) {
+    let demo = synthetic(name).expect("example");
+    let (mut scene, choice) = demo.scene_estimating(noise, seed).expect("scene");
+    let statements = recognize(&mut scene, &RecognizerSettings::default())
+        .expect("recognition")
+        .statements();
+    (statements, choice.value)
+}
+
+#[test]
+fn with_the_tolerance_estimated_from_the_recording_every_seed_is_right_up_to_one_millimetre() {
+    // Not yet the square peg at 1 mm / 0.5° (15 of 20 seeds, BENCHMARKS.md): its estimate,
+    // 1.5 × the deepest penetration, reaches 3.5–4.7 mm there, and its rim and walls merge.
+    let cases = [
+        ("t-slot", [(0.5, 0.25), (1.0, 0.5)].as_slice()),
+        ("box-corner", [(0.5, 0.25), (1.0, 0.5)].as_slice()),
+        ("square-peg", [(0.5, 0.25)].as_slice()),
+    ];
+    for (name, levels) in cases {
+        // The task's sequence: noise-free, at the tolerance its scene declares.
+        let truth = statements(name, Noise::NONE, 0);
+        for seed in 1..=10 {
+            let mut tolerances = Vec::new();
+            for &(mm, deg) in levels {
+                let (got, tolerance) = statements_estimating(name, Noise::new(mm, deg), seed);
+                assert_eq!(
+                    got, truth,
+                    "{name} at {mm} mm / {deg}°, seed {seed}, tolerance {tolerance}"
+                );
+                assert!(tolerance > mm, "{name} at {mm} mm: tolerance {tolerance}");
+                tolerances.push(tolerance);
+            }
+            // The estimate grows with the noise.
+            assert!(
+                tolerances.windows(2).all(|w| w[1] > w[0]),
+                "{name}, seed {seed}: {tolerances:?}"
+            );
         }
     }
 }

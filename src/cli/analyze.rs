@@ -6,7 +6,8 @@ use std::path::Path;
 
 use serde_json::json;
 
-use crate::analysis::{FrameAnalysis, Scene};
+use super::Output;
+use crate::analysis::{FrameAnalysis, Scene, ToleranceChoice};
 use crate::contact::{Contact, SingularKind};
 use crate::geom::Pose;
 
@@ -15,20 +16,26 @@ pub fn run(
     frame: usize,
     json: bool,
     tolerance: Option<f64>,
-) -> miette::Result<String> {
-    let mut scene = Scene::load(demo, tolerance)?;
+) -> miette::Result<Output> {
+    let (mut scene, choice) = Scene::load_estimating(demo, tolerance)?;
     let observed = scene.frame(frame)?.held_in_environment;
     let analysis = scene.analyzer.analyze(&observed)?;
-    Ok(if json {
-        json_report(frame, &analysis)
+    let stdout = if json {
+        json_report(frame, &analysis, &choice)
     } else {
-        readable_report(&scene, frame, &analysis)
+        readable_report(&scene, frame, &analysis, &choice)
+    };
+    Ok(Output {
+        stdout,
+        stderr: super::compile::tolerance_warning(&choice, scene.demonstration.units.symbol()),
+        status: 0,
     })
 }
 
-fn json_report(frame: usize, analysis: &FrameAnalysis) -> String {
+fn json_report(frame: usize, analysis: &FrameAnalysis, choice: &ToleranceChoice) -> String {
     let report = json!({
         "frame": frame,
+        "tolerance": choice.json(),
         "contacts": crate::json::contacts(&analysis.contacts, None),
         "indices": crate::json::indices(&analysis.indices),
         "corrected_pose": crate::json::pose(&analysis.corrected),
@@ -37,18 +44,23 @@ fn json_report(frame: usize, analysis: &FrameAnalysis) -> String {
     format!("{report:#}\n")
 }
 
-fn readable_report(scene: &Scene, frame: usize, analysis: &FrameAnalysis) -> String {
+fn readable_report(
+    scene: &Scene,
+    frame: usize,
+    analysis: &FrameAnalysis,
+    choice: &ToleranceChoice,
+) -> String {
     let demo = &scene.demonstration;
     let unit = demo.units.symbol();
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "frame {frame} of {}: {} in {}, tolerance {} {unit}",
+        "frame {frame} of {}: {} in {}",
         demo.frames.len(),
         demo.held.name,
         demo.environment.name,
-        scene.analyzer.settings().tolerance
     );
+    let _ = writeln!(out, "{}", choice.describe(unit));
     let _ = writeln!(
         out,
         "observed pose   {}",

@@ -7,7 +7,7 @@ use std::path::{Component, Path, PathBuf};
 use miette::{miette, IntoDiagnostic, WrapErr};
 
 use super::Output;
-use crate::analysis::Scene;
+use crate::analysis::{Scene, ToleranceChoice};
 use crate::check::{check_program, AnalysisGeometry};
 use crate::recognize::{
     program, recognize_with_progress, ProgramContext, Recognition, RecognizerSettings,
@@ -16,8 +16,11 @@ use crate::recognize::{
 /// Streams at least this long get a progress bar (when stderr is a terminal).
 const LONG_INPUT: usize = 5_000;
 
-fn recognise(demo: &Path, tolerance: Option<f64>) -> miette::Result<(Scene, Recognition)> {
-    let mut scene = Scene::load(demo, tolerance)?;
+fn recognise(
+    demo: &Path,
+    tolerance: Option<f64>,
+) -> miette::Result<(Scene, ToleranceChoice, Recognition)> {
+    let (mut scene, choice) = Scene::load_estimating(demo, tolerance)?;
     let settings =
         RecognizerSettings::from_table(&scene.demonstration.compile, &scene.demonstration.source)?;
     let frames = scene.demonstration.frames.len();
@@ -39,7 +42,16 @@ fn recognise(demo: &Path, tolerance: Option<f64>) -> miette::Result<(Scene, Reco
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    Ok((scene, recognition?))
+    Ok((scene, choice, recognition?))
+}
+
+/// The warning (with its help line) for a given tolerance smaller than the recording's
+/// penetrations, or nothing.
+pub(super) fn tolerance_warning(choice: &ToleranceChoice, unit: &str) -> String {
+    choice
+        .too_small(unit)
+        .map(|(warning, help)| format!("warning: {warning}\n  help: {help}\n"))
+        .unwrap_or_default()
 }
 
 pub fn compile(
@@ -48,8 +60,9 @@ pub fn compile(
     report: Option<&Path>,
     tolerance: Option<f64>,
 ) -> miette::Result<Output> {
-    let (scene, recognition) = recognise(demo, tolerance)?;
-    let tolerance = scene.analyzer.settings().tolerance;
+    let (scene, choice, recognition) = recognise(demo, tolerance)?;
+    let tolerance = choice.value;
+    let warning = tolerance_warning(&choice, scene.demonstration.units.symbol());
     let units = scene.demonstration.units;
     let program_dir = output
         .parent()
@@ -92,14 +105,18 @@ pub fn compile(
         return Ok(Output {
             stdout: String::new(),
             stderr: format!(
-                "{diagnostics}error: the program compiled from {} does not pass `apo check`; nothing was written\n  help: `apo analyze` the frames around the failing statement, or adjust the [compile] settings\n",
+                "{warning}{diagnostics}error: the program compiled from {} does not pass `apo check`; nothing was written\n  help: `apo analyze` the frames around the failing statement, or adjust the [compile] settings\n",
                 demo.display()
             ),
             status: 1,
         });
     }
     if let Some(report_path) = report {
-        let json = format!("{:#}\n", recognition.report_json());
+        let mut json = recognition.report_json();
+        if let Some(report) = json.as_object_mut() {
+            report.insert("tolerance".into(), choice.json());
+        }
+        let json = format!("{json:#}\n");
         if let Err(error) = std::fs::write(report_path, json) {
             let _ = std::fs::remove_file(&staged);
             return Err(miette!("cannot write {}: {error}", report_path.display()));
@@ -110,12 +127,13 @@ pub fn compile(
         .wrap_err_with(|| format!("cannot write {}", output.display()))?;
 
     let mut summary = format!(
-        "{}: {} frames, {} states, {} statements -> {}\n",
+        "{}: {} frames, {} states, {} statements -> {}\n  {}\n",
         demo.display(),
         recognition.frames,
         recognition.states.len(),
         recognition.statements().len(),
-        output.display()
+        output.display(),
+        choice.describe(scene.demonstration.units.symbol())
     );
     for t in &recognition.transitions {
         summary.push_str(&format!(
@@ -130,13 +148,14 @@ pub fn compile(
     }
     Ok(Output {
         stdout: summary,
-        stderr: String::new(),
+        stderr: warning,
         status: 0,
     })
 }
 
-pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Result<String> {
-    let (scene, recognition) = recognise(demo, tolerance)?;
+pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Result<Output> {
+    let (scene, choice, recognition) = recognise(demo, tolerance)?;
+    let unit = scene.demonstration.units.symbol();
     let title = format!(
         "DOF timeline of {} ({} in {})",
         demo.display(),
@@ -147,11 +166,16 @@ pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Resul
     std::fs::write(output, svg)
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", output.display()))?;
-    Ok(format!(
-        "{} states -> {}\n",
-        recognition.states.len(),
-        output.display()
-    ))
+    Ok(Output {
+        stdout: format!(
+            "{} states -> {}\n  {}\n",
+            recognition.states.len(),
+            output.display(),
+            choice.describe(unit)
+        ),
+        stderr: tolerance_warning(&choice, unit),
+        status: 0,
+    })
 }
 
 pub(super) fn staging_path(output: &Path) -> PathBuf {

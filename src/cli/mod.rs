@@ -41,7 +41,7 @@ pub enum Command {
         /// Print one JSON object instead of the readable report.
         #[arg(long)]
         json: bool,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -55,7 +55,7 @@ pub enum Command {
         /// Where to write the recognition report (JSON).
         #[arg(long)]
         report: Option<PathBuf>,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -66,7 +66,7 @@ pub enum Command {
         /// The SVG file to write.
         #[arg(short, long)]
         output: PathBuf,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -129,7 +129,7 @@ pub enum Command {
         /// The TCP port (0: any free port, printed on the first line).
         #[arg(long, default_value_t = 7070)]
         port: u16,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
         #[command(flatten)]
@@ -143,7 +143,7 @@ pub enum Command {
         /// The arm: `sim`.
         #[arg(long, default_value = "sim")]
         arm: String,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -169,7 +169,7 @@ pub enum Command {
         /// The task whose start state is the start pose (default: the first).
         #[arg(long)]
         task: Option<String>,
-        /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+        /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
         #[command(flatten)]
@@ -179,7 +179,7 @@ pub enum Command {
     /// `apo check`'s diagnostics as you type, hover, navigation, completion, formatting.
     Lsp {
         /// Contact distance tolerance for the replay, in scene units (default: the scene's,
-        /// else 1 mm).
+        /// else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -188,7 +188,7 @@ pub enum Command {
         /// The program file (`*.skill`).
         program: PathBuf,
         /// Contact distance tolerance for the replay, in scene units (default: the scene's,
-        /// else 1 mm).
+        /// else estimated from the recording).
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
     },
@@ -246,7 +246,7 @@ pub struct RunArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-    /// Contact distance tolerance in scene units (default: the scene's, else 1 mm).
+    /// Contact distance tolerance in scene units (default: the scene's, else estimated from the recording).
     #[arg(long, allow_hyphen_values = true)]
     tolerance: Option<f64>,
     #[command(flatten)]
@@ -310,7 +310,7 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             frame,
             json,
             tolerance,
-        } => Output::success(analyze::run(&demo, frame, json, tolerance)?),
+        } => analyze::run(&demo, frame, json, tolerance)?,
         Command::Compile {
             demo,
             output,
@@ -321,7 +321,7 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             demo,
             output,
             tolerance,
-        } => Output::success(compile::plot(&demo, &output, tolerance)?),
+        } => compile::plot(&demo, &output, tolerance)?,
         Command::Example {
             name,
             dir,

@@ -38,6 +38,7 @@
 
 mod error;
 mod motive;
+pub mod noise;
 mod pose_list;
 mod scene;
 mod text;
