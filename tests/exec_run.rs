@@ -218,6 +218,19 @@ fn the_real_recordings_compiled_program_runs_to_the_seated_state() {
 }
 
 #[test]
+fn the_real_recording_compiled_with_its_estimated_tolerance_runs_to_the_seated_state() {
+    let demo = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/data/apo-viewer/peg_in_hole.pose.list"
+    ));
+    // No tolerance given: the one the recording's penetrations give (3.509 mm).
+    let (report, _) = run(&compiled("real-estimated", demo, &[]), Perturbation::NONE);
+    assert!(report.success, "{:?}", report.failure);
+    assert_eq!(kinds(&report), PAPERS_STATEMENTS);
+    assert_eq!(report.final_state, "s7");
+}
+
+#[test]
 fn the_compiled_shipped_examples_run_to_success() {
     for name in apo::synth::EXAMPLES {
         let (report, _) = run(&compiled_example(name), Perturbation::NONE);
