@@ -329,9 +329,16 @@ pub struct Scene {
 
 impl Scene {
     /// Loads a demonstration and builds its polyhedra, with the tolerance of
-    /// [`Scene::load_estimating`].
+    /// [`Scene::load_estimating`] (the recording's penetration measured only when it sets it).
     pub fn load(path: &std::path::Path, tolerance: Option<f64>) -> Result<Scene, AnalysisError> {
-        Scene::load_estimating(path, tolerance).map(|(scene, _)| scene)
+        let demonstration = crate::observe::load(path)?;
+        match tolerance.or(demonstration.tolerance) {
+            Some(tolerance) => {
+                let (held, environment) = polyhedra(&demonstration)?;
+                Scene::assemble(demonstration, held, environment, tolerance)
+            }
+            None => Scene::from_demonstration(demonstration, None).map(|(scene, _)| scene),
+        }
     }
 
     /// Loads a demonstration and builds its polyhedra: the tolerance is `tolerance` if given,

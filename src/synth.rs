@@ -271,14 +271,10 @@ impl Synthetic {
         (crate::analysis::Scene, crate::analysis::ToleranceChoice),
         crate::analysis::AnalysisError,
     > {
-        let scene =
-            self.scene(noise, seed)
-                .map_err(|source| crate::analysis::AnalysisError::Geometry {
-                    model: format!("{}/{}.obj", self.name, self.held_name).into(),
-                    source,
-                })?;
-        let mut demonstration = scene.demonstration;
-        demonstration.tolerance = None;
+        let demonstration = crate::observe::Demonstration {
+            tolerance: None,
+            ..self.demonstration(noise, seed)
+        };
         crate::analysis::Scene::from_demonstration(demonstration, None)
     }
 
@@ -289,6 +285,19 @@ impl Synthetic {
         noise: Noise,
         seed: u64,
     ) -> Result<crate::analysis::Scene, crate::geom::GeometryError> {
+        let analyzer = crate::analysis::Analyzer::new(
+            crate::geom::Polyhedron::from_mesh(&self.held)?,
+            crate::geom::Polyhedron::from_mesh(&self.environment)?,
+            crate::contact::ContactSettings::new(self.tolerance),
+        );
+        Ok(crate::analysis::Scene {
+            demonstration: self.demonstration(noise, seed),
+            analyzer,
+        })
+    }
+
+    /// The recording [`Self::scene`] analyses, with the scene's declared tolerance.
+    fn demonstration(&self, noise: Noise, seed: u64) -> crate::observe::Demonstration {
         use crate::observe::{Demonstration, Frame, SceneObject, Units};
         let object = |name: &str, mesh: &TriangleMesh| SceneObject {
             name: name.to_string(),
@@ -307,7 +316,7 @@ impl Synthetic {
                 held_in_environment: pose,
             })
             .collect();
-        let demonstration = Demonstration {
+        Demonstration {
             source: format!("{}/scene.toml", self.name).into(),
             units: Units::Millimetres,
             tolerance: Some(self.tolerance),
@@ -316,16 +325,7 @@ impl Synthetic {
             environment: object(self.environment_name, &self.environment),
             frames,
             compile: toml::Table::new(),
-        };
-        let analyzer = crate::analysis::Analyzer::new(
-            crate::geom::Polyhedron::from_mesh(&self.held)?,
-            crate::geom::Polyhedron::from_mesh(&self.environment)?,
-            crate::contact::ContactSettings::new(self.tolerance),
-        );
-        Ok(crate::analysis::Scene {
-            demonstration,
-            analyzer,
-        })
+        }
     }
 
     /// Writes `scene.toml`, both models (OBJ) and the held object's trajectory (CSV) into `dir`.

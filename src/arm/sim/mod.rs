@@ -548,7 +548,8 @@ mod tests {
                 .sum()
         };
         for r in &arm.rows {
-            let slip = dot6(&r.tangents[0], u).hypot(dot6(&r.tangents[1], u));
+            let [s, t] = r.slip(u);
+            let slip = s.hypot(t);
             proptest::prop_assert!(r.gap + dot6(&r.a, u) + epsilon >= friction * slip - slack);
         }
         proptest::prop_assert!(energy(u) <= energy(&qp) + 1e-6, "{:?} vs {:?}", u, qp);

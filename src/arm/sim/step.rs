@@ -66,6 +66,13 @@ pub(super) struct Row {
     pub gap: f64,
 }
 
+impl Row {
+    /// The point's displacement along the two tangent directions under twist `u`.
+    pub fn slip(&self, u: &[f64; 6]) -> [f64; 2] {
+        [dot6(&self.tangents[0], u), dot6(&self.tangents[1], u)]
+    }
+}
+
 /// One tick's problem.
 pub(super) struct Step<'a> {
     pub rows: &'a [Row],
@@ -159,6 +166,15 @@ impl Step<'_> {
             .or_else(|| self.slipping(&active, &frictionless, epsilon, bounded))
     }
 
+    /// How many multipliers a row's cone has: its normal row, and with friction two tangent rows.
+    pub(super) fn cone_width(&self) -> usize {
+        if self.friction == 0.0 {
+            1
+        } else {
+            3
+        }
+    }
+
     /// The step bound on twist component `j`.
     fn bound(&self, j: usize) -> f64 {
         self.free[j].abs() + STEP_MARGIN
@@ -175,7 +191,8 @@ impl Step<'_> {
         let slip = if self.friction == 0.0 {
             0.0
         } else {
-            self.friction * dot6(&r.tangents[0], u).hypot(dot6(&r.tangents[1], u))
+            let [s, t] = r.slip(u);
+            self.friction * s.hypot(t)
         };
         let slack = normal - slip + ROW_SLACK;
         if slack.is_nan() {
@@ -279,7 +296,7 @@ impl Step<'_> {
     ) -> Option<[f64; 6]> {
         let slip = |i: usize, u: &[f64; 6]| {
             let r = &self.rows[i];
-            let s = [dot6(&r.tangents[0], u), dot6(&r.tangents[1], u)];
+            let s = r.slip(u);
             let length = s[0].hypot(s[1]);
             (length > SLIP_MINIMUM).then(|| [s[0] / length, s[1] / length])
         };
@@ -337,7 +354,25 @@ impl Step<'_> {
         let h = na::DVector::from_fn(equalities.len(), |i, _| {
             equalities[i].1 - dot6(&equalities[i].0, &self.free)
         });
-        let (w, multipliers, pseudo_inverse) = minimum_norm(b, &h, reference)?;
+        if equalities.is_empty() {
+            return Some(LeastEnergy {
+                twist: self.free,
+                multipliers: Vec::new(),
+                pseudo_inverse: na::DMatrix::zeros(6, 0),
+            });
+        }
+        // (A convergence threshold of f64::EPSILON can stop nalgebra's iteration with the
+        // singular vectors off by 1e-4; 1e-13 converges to working precision.)
+        let svd = b.clone().try_svd(true, true, SVD_CONVERGENCE, 200)?;
+        let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
+        let w = &pseudo_inverse * &h;
+        let mut multipliers = pseudo_inverse.transpose() * &w;
+        if let Some(reference) = reference {
+            // λ + (I − B B⁺) λ_ref: the reference's part that the spring does not see.
+            let reference = na::DVector::from_column_slice(reference);
+            multipliers += &reference - &b * (&pseudo_inverse * &reference);
+        }
+        let multipliers = multipliers.as_slice().to_vec();
         let mut u = self.free;
         for k in 0..6 {
             u[k] += scale[k] * w[k];
@@ -404,7 +439,7 @@ impl Step<'_> {
         let accuracy = crate::solver::Accuracy::Control;
         match crate::solver::solve_primal_dual(&p, &q, &a, &b, &cones, accuracy) {
             Ok(Some(crate::solver::PrimalDual { x, z })) => {
-                let width = if mu == 0.0 { 1 } else { 3 };
+                let width = self.cone_width();
                 let mut multipliers = vec![0.0; width * self.rows.len()];
                 for (k, &i) in kept.iter().enumerate() {
                     multipliers[width * i..width * (i + 1)]
@@ -419,30 +454,6 @@ impl Step<'_> {
             Err(status) => Err(ArmError::Solver { status }),
         }
     }
-}
-
-/// The least-norm `w` with `B w = h` (least squares where the rows are dependent), the
-/// multipliers `λ = (B⁺)ᵀ w` with `Bᵀ λ = w` (of all such the one nearest `reference`), and `B⁺`.
-fn minimum_norm(
-    b: na::DMatrix<f64>,
-    h: &na::DVector<f64>,
-    reference: Option<&[f64]>,
-) -> Option<(na::DVector<f64>, Vec<f64>, na::DMatrix<f64>)> {
-    if b.nrows() == 0 {
-        return Some((na::DVector::zeros(6), Vec::new(), na::DMatrix::zeros(6, 0)));
-    }
-    // (A convergence threshold of f64::EPSILON can stop nalgebra's iteration with the
-    // singular vectors off by 1e-4; 1e-13 converges to working precision.)
-    let svd = b.clone().try_svd(true, true, SVD_CONVERGENCE, 200)?;
-    let pseudo_inverse = svd.pseudo_inverse(SINGULAR_VALUE_CUTOFF).ok()?;
-    let w = &pseudo_inverse * h;
-    let mut multipliers = pseudo_inverse.transpose() * &w;
-    if let Some(reference) = reference {
-        // λ + (I − B B⁺) λ_ref: the reference's part that the spring does not see.
-        let reference = na::DVector::from_column_slice(reference);
-        multipliers += &reference - &b * (&pseudo_inverse * &reference);
-    }
-    Some((w, multipliers.as_slice().to_vec(), pseudo_inverse))
 }
 
 /// Consecutive non-negative cones as one (clarabel is faster with fewer, larger cones).

@@ -75,12 +75,12 @@ impl Step<'_> {
     /// The modes of the rows at twist `u`, with the forces of `multipliers` (clarabel's, one
     /// per row and cone component) for the sticking ones when given.
     pub fn modes_at(&self, u: &[f64; 6], epsilon: f64, multipliers: Option<&[f64]>) -> Vec<Mode> {
-        let width = if self.friction == 0.0 { 1 } else { 3 };
+        let width = self.cone_width();
         let mu = self.friction;
         (0..self.rows.len())
             .map(|i| {
                 let r = &self.rows[i];
-                let slip = [dot6(&r.tangents[0], u), dot6(&r.tangents[1], u)];
+                let slip = r.slip(u);
                 let length = slip[0].hypot(slip[1]);
                 if self.slack(r, u, epsilon) > OFF_GAP {
                     Mode::Off
@@ -138,7 +138,7 @@ impl Step<'_> {
             .zip(angles)
             .map(|(&i, angle)| {
                 let r = &self.rows[i];
-                let slip = [dot6(&r.tangents[0], u), dot6(&r.tangents[1], u)];
+                let slip = r.slip(u);
                 let (sin, cos) = angle.sin_cos();
                 [cos * slip[1] - sin * slip[0], cos * slip[0] + sin * slip[1]]
             })
@@ -150,8 +150,7 @@ impl Step<'_> {
     /// angle (the twist's slip across it is zero), differentiating the least-energy solve with
     /// respect to the angles through the same factorisation.
     fn attempt(&self, modes: &[Mode], epsilon: f64, bounded: bool) -> Attempt {
-        let mu = self.friction;
-        let width = if mu == 0.0 { 1 } else { 3 };
+        let width = self.cone_width();
         let reference: Vec<f64> = modes
             .iter()
             .flat_map(|mode| match mode {
@@ -189,7 +188,7 @@ impl Step<'_> {
             let largest = errors.iter().fold(0.0, |m: f64, e| m.max(e[0].abs()));
             if largest <= SLIP_SETTLED {
                 let multipliers = solution.multipliers;
-                return self.check(modes, &slipping, &angles, u, &multipliers, epsilon, bounded);
+                return self.check(modes, &angles, &errors, u, &multipliers, epsilon, bounded);
             }
             // A growing error: Newton's method is lost (nearly coincident contacts, a slip of
             // no length whose angle is anything), and clarabel does better.
@@ -269,7 +268,7 @@ impl Step<'_> {
 
     /// The index of row `i`'s first equality among those of `modes`.
     fn equality_index(&self, modes: &[Mode], i: usize) -> usize {
-        let width = if self.friction == 0.0 { 1 } else { 3 };
+        let width = self.cone_width();
         modes[..i]
             .iter()
             .map(|mode| match mode {
@@ -300,25 +299,25 @@ impl Step<'_> {
         }
     }
 
-    /// The optimality conditions of the solve with `modes`: the twist and its modes when they
-    /// hold, else the first mode to change.
+    /// The optimality conditions of the solve with `modes` at twist `u` (`errors`: each
+    /// slipping row's slip across and along its angle): the twist and its modes when they hold,
+    /// else the first mode to change.
     #[allow(clippy::too_many_arguments)]
     fn check(
         &self,
         modes: &[Mode],
-        slipping: &[usize],
         angles: &[f64],
+        errors: &[[f64; 2]],
         u: [f64; 6],
         multipliers: &[f64],
         epsilon: f64,
         bounded: bool,
     ) -> Attempt {
         let mu = self.friction;
-        let width = if mu == 0.0 { 1 } else { 3 };
-        let along = self.slip_errors(slipping, angles, &u);
+        let width = self.cone_width();
         let mut next = modes.to_vec();
         let mut forces = multipliers;
-        let mut slips = along.iter().zip(angles);
+        let mut slips = errors.iter().zip(angles);
         for i in 0..modes.len() {
             match modes[i] {
                 Mode::Off => {}
@@ -372,7 +371,7 @@ impl Step<'_> {
             .min_by(|a, b| a.1.total_cmp(&b.1));
         if let Some((i, _)) = violated {
             let r = &self.rows[i];
-            let slip = [dot6(&r.tangents[0], &u), dot6(&r.tangents[1], &u)];
+            let slip = r.slip(&u);
             next[i] = if mu > 0.0 && slip[0].hypot(slip[1]) > STICKING_MOTION {
                 Mode::Slip(slip[1].atan2(slip[0]))
             } else {
