@@ -10,19 +10,33 @@ use super::Output;
 use crate::analysis::{Scene, ToleranceChoice};
 use crate::check::{check_program, AnalysisGeometry};
 use crate::recognize::{
-    program, recognize_with_progress, ProgramContext, Recognition, RecognizerSettings,
+    program, recognize_absorbing, ProgramContext, Recognition, RecognizerSettings,
 };
 
 /// Streams at least this long get a progress bar (when stderr is a terminal).
 const LONG_INPUT: usize = 5_000;
 
+/// How many states `apo compile` merges into a neighbour before it gives up on a program that
+/// `apo check` rejects.
+const REPAIRS: usize = 3;
+
 fn recognise(
     demo: &Path,
     tolerance: Option<f64>,
-) -> miette::Result<(Scene, ToleranceChoice, Recognition)> {
+) -> miette::Result<(Scene, RecognizerSettings, ToleranceChoice, Recognition)> {
     let (mut scene, choice) = Scene::load_estimating(demo, tolerance)?;
     let settings =
         RecognizerSettings::from_table(&scene.demonstration.compile, &scene.demonstration.source)?;
+    let recognition = recognise_absorbing(&mut scene, &settings, &[])?;
+    Ok((scene, settings, choice, recognition))
+}
+
+/// Recognition with a progress bar for long streams (when stderr is a terminal).
+fn recognise_absorbing(
+    scene: &mut Scene,
+    settings: &RecognizerSettings,
+    absorbed: &[usize],
+) -> miette::Result<Recognition> {
     let frames = scene.demonstration.frames.len();
     let bar = (frames >= LONG_INPUT && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(frames as u64);
@@ -34,7 +48,7 @@ fn recognise(
         );
         bar
     });
-    let recognition = recognize_with_progress(&mut scene, &settings, &mut |done, _| {
+    let recognition = recognize_absorbing(scene, settings, absorbed, &mut |done, _| {
         if let Some(bar) = &bar {
             bar.set_position(done as u64);
         }
@@ -42,7 +56,58 @@ fn recognise(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    Ok((scene, choice, recognition?))
+    Ok(recognition?)
+}
+
+/// The state (its number in the recognition) that the first error of `report` is about: the
+/// state declared on the line of its primary label, or the target of the statement there.
+fn rejected_state(text: &str, report: &crate::lang::Report) -> Option<usize> {
+    let problem = report
+        .problems
+        .iter()
+        .find(|p| p.severity == miette::Severity::Error)?;
+    let label = problem
+        .labels
+        .iter()
+        .find(|l| l.primary)
+        .or(problem.labels.first())?;
+    let start = text[..label.span.start.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?.trim();
+    let name = match line.strip_prefix("state ") {
+        Some(rest) => rest.split_whitespace().next()?,
+        None => line.rsplit("-> ").next()?.split_whitespace().next()?,
+    };
+    name.strip_prefix('s')?.parse().ok()
+}
+
+/// "look at frames a-b (contacts …); " for the state the first error is about, or nothing.
+fn rejected_frames(text: &str, report: &crate::lang::Report, recognition: &Recognition) -> String {
+    let Some(state) = rejected_state(text, report).and_then(|id| recognition.states.get(id)) else {
+        return String::new();
+    };
+    let contacts: Vec<String> = state
+        .contacts
+        .contacts
+        .iter()
+        .map(|c| format!("{:?} {}-{}", c.kind, c.held_feature, c.env_feature))
+        .collect();
+    let contacts = if contacts.is_empty() {
+        "no contact".to_string()
+    } else {
+        contacts.join(", ")
+    };
+    match state.frames {
+        Some([first, last]) => format!(
+            "look at frames {first}-{last} (s{}: {contacts}); ",
+            state.id
+        ),
+        None => format!(
+            "look at the frames around s{} (inserted between its neighbours: {contacts}); ",
+            state.id
+        ),
+    }
 }
 
 /// The warning (with its help line) for a given tolerance smaller than the recording's
@@ -60,7 +125,7 @@ pub fn compile(
     report: Option<&Path>,
     tolerance: Option<f64>,
 ) -> miette::Result<Output> {
-    let (scene, choice, recognition) = recognise(demo, tolerance)?;
+    let (mut scene, settings, choice, mut recognition) = recognise(demo, tolerance)?;
     let tolerance = choice.value;
     let warning = tolerance_warning(&choice, scene.demonstration.units.symbol());
     let units = scene.demonstration.units;
@@ -69,47 +134,78 @@ pub fn compile(
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let scene_reference = relative_to(&scene.demonstration.source, program_dir);
-    let context = ProgramContext {
-        scene: &scene_reference,
-        held: &scene.demonstration.held.name,
-        environment: &scene.demonstration.environment.name,
-        millimetres_per_unit: units.in_metres() * 1e3,
-        tolerance,
-        unit: units.symbol(),
-    };
-    let text = program(&recognition, &context).map_err(|report| {
-        miette!(
-            "the compiled program does not parse (a bug in apo):\n{}",
-            report.render()
-        )
-    })?;
-
-    // Written beside the target first and checked there, so that a failed check leaves nothing.
+    let held = scene.demonstration.held.name.clone();
+    let environment = scene.demonstration.environment.name.clone();
     let staged = staging_path(output);
-    std::fs::write(&staged, &text)
-        .into_diagnostic()
-        .wrap_err_with(|| format!("cannot write {}", output.display()))?;
-    let checked = check_program(
-        &staged,
-        &mut AnalysisGeometry {
-            tolerance: Some(tolerance),
-        },
-    );
-    let failure = match checked {
-        Ok(report) if !report.has_errors() => None,
-        Ok(report) => Some(report.render()),
-        Err(error) => Some(error.to_string()),
-    };
-    if let Some(diagnostics) = failure {
-        let _ = std::fs::remove_file(&staged);
-        return Ok(Output {
-            stdout: String::new(),
-            stderr: format!(
-                "{warning}{diagnostics}error: the program compiled from {} does not pass `apo check`; nothing was written\n  help: `apo analyze` the frames around the failing statement, or adjust the [compile] settings\n",
-                demo.display()
-            ),
-            status: 1,
-        });
+    let mut absorbed: Vec<usize> = Vec::new();
+    let mut repairs = String::new();
+    loop {
+        let context = ProgramContext {
+            scene: &scene_reference,
+            held: &held,
+            environment: &environment,
+            millimetres_per_unit: units.in_metres() * 1e3,
+            tolerance,
+            unit: units.symbol(),
+        };
+        let text = program(&recognition, &context).map_err(|report| {
+            miette!(
+                "the compiled program does not parse (a bug in apo):\n{}",
+                report.render()
+            )
+        })?;
+        // Written beside the target first and checked there, so that a failed check leaves
+        // nothing.
+        std::fs::write(&staged, &text)
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", output.display()))?;
+        let checked = check_program(
+            &staged,
+            &mut AnalysisGeometry {
+                tolerance: Some(tolerance),
+            },
+        );
+        let report = match checked {
+            Ok(report) if !report.has_errors() => break,
+            Ok(report) => report,
+            Err(error) => {
+                let _ = std::fs::remove_file(&staged);
+                return Err(miette!("{error}"));
+            }
+        };
+        // Repair: merge the rejected state into its neighbour and recognise again.
+        let rejected = rejected_state(&text, &report.report)
+            .and_then(|id| recognition.states.get(id).map(|state| (id, state)))
+            .filter(|(id, state)| *id > 0 && !state.inserted)
+            .and_then(|(id, state)| state.frames.map(|frames| (id, frames)));
+        match rejected {
+            Some((id, [first, last])) if absorbed.len() < REPAIRS && !absorbed.contains(&first) => {
+                let reason = report
+                    .report
+                    .problems
+                    .iter()
+                    .find(|p| p.severity == miette::Severity::Error)
+                    .map_or_else(String::new, |p| p.message.clone());
+                repairs.push_str(&format!(
+                    "repair: merged s{id} (frames {first}-{last}) into its neighbour: {reason}\n"
+                ));
+                absorbed.push(first);
+                recognition = recognise_absorbing(&mut scene, &settings, &absorbed)?;
+            }
+            _ => {
+                let _ = std::fs::remove_file(&staged);
+                let look_at = rejected_frames(&text, &report.report, &recognition);
+                return Ok(Output {
+                    stdout: String::new(),
+                    stderr: format!(
+                        "{warning}{repairs}{}error: the program compiled from {} does not pass `apo check`; nothing was written\n  help: {look_at}`apo analyze` the frames around the failing statement, or adjust the [compile] settings\n",
+                        report.render(),
+                        demo.display()
+                    ),
+                    status: 1,
+                });
+            }
+        }
     }
     if let Some(report_path) = report {
         let mut json = recognition.report_json();
@@ -135,6 +231,9 @@ pub fn compile(
         output.display(),
         choice.describe(scene.demonstration.units.symbol())
     );
+    for repair in repairs.lines() {
+        summary.push_str(&format!("  {repair}\n"));
+    }
     for t in &recognition.transitions {
         summary.push_str(&format!(
             "  frame {:>5}  {:<16} s{} -> s{}  (translation {}, rotation {})\n",
@@ -154,7 +253,7 @@ pub fn compile(
 }
 
 pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Result<Output> {
-    let (scene, choice, recognition) = recognise(demo, tolerance)?;
+    let (scene, _, choice, recognition) = recognise(demo, tolerance)?;
     let unit = scene.demonstration.units.symbol();
     let title = format!(
         "DOF timeline of {} ({} in {})",

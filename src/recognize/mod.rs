@@ -77,6 +77,19 @@ pub struct Merge {
     pub reason: String,
 }
 
+/// Contacts within the tolerance that the analyses of consecutive frames did not keep: no
+/// pose near the observed one satisfies them with the rest (or with the neighbours' contacts the
+/// frames were explained by).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DroppedContacts {
+    pub frames: [usize; 2],
+    pub pairs: Vec<(
+        crate::contact::ContactKind,
+        crate::contact::Feature,
+        crate::contact::Feature,
+    )>,
+}
+
 /// The recognised structure of a demonstration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recognition {
@@ -84,6 +97,8 @@ pub struct Recognition {
     pub states: Vec<State>,
     pub transitions: Vec<Transition>,
     pub merged: Vec<Merge>,
+    /// Every frame's dropped contacts, consecutive frames with the same ones together.
+    pub dropped: Vec<DroppedContacts>,
     /// The first state's pose is the approach pose before the first make-contact (not a frame's).
     pub starts_at_approach: bool,
 }
@@ -166,6 +181,18 @@ pub fn recognize_with_progress(
     settings: &RecognizerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Recognition, RecognizeError> {
+    recognize_absorbing(scene, settings, &[], progress)
+}
+
+/// [`recognize_with_progress`] with the states that hold the frames numbered in `absorbed`
+/// merged into their preceding state (the following one for the first): how `apo compile`
+/// repairs a program that `apo check` rejects for one of its states.
+pub fn recognize_absorbing(
+    scene: &mut Scene,
+    settings: &RecognizerSettings,
+    absorbed: &[usize],
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Recognition, RecognizeError> {
     let Scene {
         demonstration,
         analyzer,
@@ -195,6 +222,11 @@ pub fn recognize_with_progress(
         }
     }
     progress(frames.len(), frames.len());
+    let held = analyzer.held().clone();
+    let environment = analyzer.environment().clone();
+    let rotation_length = settings
+        .rotation_length
+        .unwrap_or_else(|| half_diagonal(&held));
     let runs = builder.finish();
 
     let duration = match (
@@ -205,8 +237,6 @@ pub fn recognize_with_progress(
         _ => None,
     };
     let persistence = settings.persistence(frames.len(), duration);
-    let held = analyzer.held().clone();
-    let environment = analyzer.environment().clone();
     let geometry = Geometry {
         held: &held,
         environment: &environment,
@@ -215,7 +245,13 @@ pub fn recognize_with_progress(
     };
     let mut equivalence = Equivalence::new(geometry);
     let number = |index: usize| frames[index].number;
-    let (segments, merged) = segment::segment(&runs, &mut equivalence, persistence, number);
+    let absorbed: Vec<usize> = absorbed
+        .iter()
+        .filter_map(|&n| frames.iter().position(|f| f.number == n))
+        .collect();
+    let (segments, merged) =
+        segment::segment(&runs, &mut equivalence, persistence, &absorbed, number);
+    let dropped = dropped_contacts(&runs, number);
 
     let mut states: Vec<State> = Vec::new();
     let mut steps: Vec<Step> = Vec::new();
@@ -291,9 +327,6 @@ pub fn recognize_with_progress(
         });
     }
 
-    let rotation_length = settings
-        .rotation_length
-        .unwrap_or_else(|| half_diagonal(&held));
     let metres_per_unit = demonstration.units.in_metres();
     let first_arrival = steps.first().map(|step| step.arrival_pose);
     let mut transitions = Vec::with_capacity(steps.len());
@@ -349,8 +382,23 @@ pub fn recognize_with_progress(
         states,
         transitions,
         merged,
+        dropped,
         starts_at_approach,
     })
+}
+
+/// The dropped-contact records of all runs, with frame numbers.
+fn dropped_contacts(
+    runs: &[segment::Run],
+    number: impl Fn(usize) -> usize,
+) -> Vec<DroppedContacts> {
+    runs.iter()
+        .flat_map(|run| &run.dropped)
+        .map(|d| DroppedContacts {
+            frames: [number(d.first), number(d.last)],
+            pairs: d.pairs.clone(),
+        })
+        .collect()
 }
 
 /// A program that starts in free space with a make-contact starts `approach` (scene units) back
@@ -450,11 +498,24 @@ impl Recognition {
             .iter()
             .map(|m| json!({"frames": m.frames, "reason": m.reason}))
             .collect();
+        let dropped: Vec<Value> = self
+            .dropped
+            .iter()
+            .map(|d| {
+                let pairs: Vec<String> = d
+                    .pairs
+                    .iter()
+                    .map(|(kind, held, environment)| format!("{kind:?} {held}-{environment}"))
+                    .collect();
+                json!({"frames": d.frames, "contacts": pairs})
+            })
+            .collect();
         json!({
             "frames": self.frames,
             "states": states,
             "transitions": transitions,
             "merged": merged,
+            "dropped": dropped,
         })
     }
 }

@@ -18,10 +18,12 @@
 use std::collections::HashMap;
 
 use crate::analysis::FrameAnalysis;
-use crate::contact::ContactRelation;
+use crate::contact::{ContactKind, ContactRelation, Feature};
 
 use super::cone::{Configuration, Geometry};
 use super::Merge;
+
+type Pair = (ContactKind, Feature, Feature);
 
 /// Consecutive frames (by index into the demonstration's frames) with one relation.
 #[derive(Debug, Clone)]
@@ -31,6 +33,16 @@ pub(crate) struct Run {
     pub last: usize,
     pub first_analysis: FrameAnalysis,
     pub last_analysis: FrameAnalysis,
+    /// The contacts within the tolerance that the frames' analyses did not keep.
+    pub dropped: Vec<Dropped>,
+}
+
+/// Consecutive frames (indices) whose analyses dropped the same pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Dropped {
+    pub first: usize,
+    pub last: usize,
+    pub pairs: Vec<Pair>,
 }
 
 /// Builds runs from analysed frames streamed in order.
@@ -46,6 +58,11 @@ impl RunBuilder {
         let relation = analysis.contacts.relation();
         let next_id = self.relations.len();
         let id = *self.relations.entry(relation).or_insert(next_id);
+        let dropped = (!analysis.dropped.is_empty()).then(|| Dropped {
+            first: index,
+            last: index,
+            pairs: analysis.dropped.clone(),
+        });
         match self.runs.last_mut() {
             Some(run) if run.relation == id => {
                 run.last = index;
@@ -59,8 +76,18 @@ impl RunBuilder {
                     last: index,
                     first_analysis: analysis.clone(),
                     last_analysis: analysis.clone(),
+                    dropped: Vec::new(),
                 });
                 self.previous = Some((index, analysis));
+            }
+        }
+        // Consecutive frames that dropped the same pairs make one record.
+        if let (Some(run), Some(dropped)) = (self.runs.last_mut(), dropped) {
+            match run.dropped.last_mut() {
+                Some(last) if last.last + 1 == index && last.pairs == dropped.pairs => {
+                    last.last = index;
+                }
+                _ => run.dropped.push(dropped),
             }
         }
     }
@@ -144,12 +171,14 @@ impl<'g> Equivalence<'g> {
     }
 }
 
-/// Segments of `runs` (see the module docs), with the merges made; `number` maps a frame index
-/// to its frame number for the merge records.
+/// Segments of `runs` (see the module docs), with the merges made; then the segment holding each
+/// frame of `absorbed` (indices) is merged into its neighbour as a repair. `number` maps a frame
+/// index to its frame number for the merge records.
 pub(crate) fn segment(
     runs: &[Run],
     equivalence: &mut Equivalence,
     persistence: usize,
+    absorbed: &[usize],
     number: impl Fn(usize) -> usize,
 ) -> (Vec<Segment>, Vec<Merge>) {
     let mut segments: Vec<Segment> = Vec::new();
@@ -216,6 +245,31 @@ pub(crate) fn segment(
             )
         };
         merged.push(Merge { frames, reason });
+    }
+    for &frame in absorbed {
+        let Some(i) = segments
+            .iter()
+            .position(|s| s.first <= frame && frame <= s.last)
+            .filter(|_| segments.len() > 1)
+        else {
+            continue;
+        };
+        let state = segments.remove(i);
+        let frames = [number(state.first), number(state.last)];
+        let into = if i > 0 {
+            segments[i - 1].last = state.last;
+            "preceding"
+        } else {
+            segments[0].first = state.first;
+            "following"
+        };
+        merged.push(Merge {
+            frames,
+            reason: format!(
+                "merged into the {into} state to repair the program: `apo check` rejected the \
+                 state of these frames"
+            ),
+        });
     }
     merged.sort_by_key(|m| m.frames);
     (segments, merged)
