@@ -26,10 +26,12 @@ pub fn parse(text: &str) -> Result<(Program, Vec<Problem>), usize> {
         pos: 0,
         furthest: 0,
         problems: Vec::new(),
+        depth: 0,
+        too_deep: false,
     };
     match parser.program() {
-        Some(program) => Ok((program, parser.problems)),
-        None => Err(parser.furthest),
+        Some(program) if !parser.too_deep => Ok((program, parser.problems)),
+        _ => Err(parser.furthest),
     }
 }
 
@@ -47,6 +49,7 @@ fn is_wc(byte: u8) -> bool {
 struct Mark {
     pos: usize,
     problems: usize,
+    depth: usize,
 }
 
 struct Descent<'t> {
@@ -55,6 +58,11 @@ struct Descent<'t> {
     pos: usize,
     furthest: usize,
     problems: Vec<Problem>,
+    /// Brackets opened by the rules under way, at most [`MAX_NESTING`].
+    depth: usize,
+    /// A bracket would have opened level `MAX_NESTING + 1`: the parse fails, and the nesting
+    /// pre-scan words the error.
+    too_deep: bool,
 }
 
 /// Collects the lines of a block with their comments, blank lines collapsed.
@@ -151,6 +159,7 @@ impl<'t> Descent<'t> {
         Mark {
             pos: self.pos,
             problems: self.problems.len(),
+            depth: self.depth,
         }
     }
 
@@ -158,6 +167,7 @@ impl<'t> Descent<'t> {
         self.furthest = self.furthest.max(self.pos);
         self.pos = mark.pos;
         self.problems.truncate(mark.problems);
+        self.depth = mark.depth;
     }
 
     /// Runs `rule`; on failure gives back what it consumed.
@@ -219,6 +229,25 @@ impl<'t> Descent<'t> {
         } else {
             self.fail()
         }
+    }
+
+    /// An opening bracket, one level deeper; past [`MAX_NESTING`] levels the parse fails (a
+    /// parse that succeeds has consumed every bracket, so the pre-scan's levels are these).
+    fn open(&mut self, bracket: u8) -> Option<()> {
+        if self.peek() == Some(bracket) && self.depth == MAX_NESTING {
+            self.too_deep = true;
+            return self.fail();
+        }
+        self.byte(bracket)?;
+        self.depth += 1;
+        Some(())
+    }
+
+    /// A closing bracket, one level up.
+    fn close(&mut self, bracket: u8) -> Option<()> {
+        self.byte(bracket)?;
+        self.depth -= 1;
+        Some(())
     }
 
     /// `kw_WORD = @{ "WORD" ~ !wc }`.
@@ -531,7 +560,7 @@ impl<'t> Descent<'t> {
     fn vector(&mut self) -> Option<VectorLit> {
         self.attempt(|p| {
             let start = p.pos;
-            p.byte(b'[')?;
+            p.open(b'[')?;
             let mut components = [0.0; 3];
             for (index, component) in components.iter_mut().enumerate() {
                 if index > 0 {
@@ -542,7 +571,7 @@ impl<'t> Descent<'t> {
                 *component = p.number()?;
             }
             p.ws();
-            p.byte(b']')?;
+            p.close(b']')?;
             p.ws();
             let unit = p.attempt(Self::unit);
             Some(VectorLit {
@@ -714,7 +743,7 @@ impl<'t> Descent<'t> {
         self.attempt(|p| {
             p.keyword(word)?;
             p.ws();
-            p.byte(b'(')?;
+            p.open(b'(')?;
             let mut values = [0; N];
             for (index, value) in values.iter_mut().enumerate() {
                 p.ws();
@@ -725,7 +754,7 @@ impl<'t> Descent<'t> {
                 *value = p.integer()?;
             }
             p.ws();
-            p.byte(b')')?;
+            p.close(b')')?;
             Some(values)
         })
     }
@@ -761,11 +790,11 @@ impl<'t> Descent<'t> {
         self.ws();
         let name = self.ident()?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let params = self.attempt(Self::params).unwrap_or_default();
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         self.ws();
         let (header_comment, contracts) = self
             .attempt(Self::skill_header)
@@ -918,7 +947,7 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         self.keyword("transition")?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let component = self.word()?;
         self.ws();
@@ -930,7 +959,7 @@ impl<'t> Descent<'t> {
         self.ws();
         let to = self.word()?;
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(Predicate::Transition {
             component,
             from,
@@ -944,7 +973,7 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         let name = self.word()?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let mut args = Vec::new();
         if let Some(first) = self.attempt(Self::pred_arg) {
@@ -961,7 +990,7 @@ impl<'t> Descent<'t> {
             });
         }
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(Predicate::Call {
             name,
             args,
@@ -1012,7 +1041,7 @@ impl<'t> Descent<'t> {
         &mut self,
         item: fn(&mut Self) -> Option<T>,
     ) -> Option<(Option<Comment>, Block<T>)> {
-        self.byte(b'{')?;
+        self.open(b'{')?;
         self.ws();
         let open_comment = self.attempt(Self::comment);
         self.ws();
@@ -1020,7 +1049,7 @@ impl<'t> Descent<'t> {
         self.ws();
         let body = self.lines(Self::line_end, item, true);
         self.ws();
-        self.byte(b'}')?;
+        self.close(b'}')?;
         Some((open_comment, body))
     }
 
@@ -1343,11 +1372,11 @@ impl<'t> Descent<'t> {
 
     /// `"(" ~ INNER ~ ")"`, the first alternative of `cond_atom` and `pred_atom`.
     fn parenthesized<L: Logic>(&mut self) -> Option<L> {
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let inner = self.logic(true)?;
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(inner)
     }
 
@@ -1447,6 +1476,8 @@ mod tests {
             pos: 0,
             furthest: 0,
             problems: Vec::new(),
+            depth: 0,
+            too_deep: false,
         };
         let value = parser.number().unwrap();
         assert_eq!(parser.pos, text.len(), "{text}");

@@ -17,26 +17,27 @@ use super::suggest::did_you_mean;
 #[grammar = "../grammar/skill.pest"]
 struct SkillGrammar;
 
-/// Deepest allowed nesting of `(`, `[` and `{`. The pre-scan enforces it before pest runs, so
-/// that pest's recursive descent can never exhaust the stack.
+/// Deepest allowed nesting of `(`, `[` and `{`. The descent stops there and the pre-scan
+/// enforces it before pest runs, so that neither recursion can exhaust the stack.
 pub const MAX_NESTING: usize = 64;
 
-/// Parses a program: the nesting pre-scan, then [`descent`](super::descent), the parser
-/// proper. On a syntax error the pest grammar words the one error (a parse stops there);
+/// Parses a program with [`descent`](super::descent), the parser proper. When it fails, the
+/// nesting pre-scan or else the pest grammar words the one error (a parse stops there);
 /// literal errors (numbers out of range, too many `not`s) are all collected.
 pub fn parse(source: &SourceFile) -> Result<Program, Vec<Problem>> {
     let text = source.text();
-    if let Some(problem) = check_nesting(text) {
-        return Err(vec![problem.in_file(source)]);
-    }
+    // The descent stops at the nesting limit itself, so a text it parses needs no pre-scan.
     let problems = match descent::parse(text) {
         Ok((program, problems)) if problems.is_empty() => return Ok(program),
         Ok((_, problems)) => problems,
-        Err(furthest) => vec![match SkillGrammar::parse(Rule::program, text) {
-            Err(error) => syntax_problem(text, &error),
-            // The two parsers accept the same texts (tests/lang_parsers.rs); should they ever
-            // disagree, the text is still rejected, at the furthest place the parse reached.
-            Ok(_) => unexpected(text, furthest, Vec::new()),
+        Err(furthest) => vec![match check_nesting(text) {
+            Some(problem) => problem,
+            None => match SkillGrammar::parse(Rule::program, text) {
+                Err(error) => syntax_problem(text, &error),
+                // The two parsers accept the same texts (tests/lang_parsers.rs); should they ever
+                // disagree, the text is still rejected, at the furthest place the parse reached.
+                Ok(_) => unexpected(text, furthest, Vec::new()),
+            },
         }],
     };
     Err(problems
@@ -511,6 +512,26 @@ mod tests {
             ")".repeat(60)
         );
         parse_ok(&ok);
+    }
+
+    #[test]
+    fn a_vector_one_level_past_the_limit_is_the_nesting_diagnostic() {
+        // The task block and 63 parentheses reach the limit; the vector's `[` opens level 65.
+        let depth = MAX_NESTING - 1;
+        let text = format!(
+            "task t from s {{\n  guard {}force along [0, 0, 1] > 1 N{} => abort \"x\"\n}}\n",
+            "(".repeat(depth),
+            ")".repeat(depth)
+        );
+        let problems = parse(&SourceFile::new("deep.skill", text)).unwrap_err();
+        assert_eq!(problems.len(), 1);
+        assert_eq!(problems[0].code, codes::NESTING);
+        let at_limit = format!(
+            "task t from s {{\n  guard {}force along [0, 0, 1] > 1 N{} => abort \"x\"\n}}\n",
+            "(".repeat(depth - 1),
+            ")".repeat(depth - 1)
+        );
+        parse_ok(&at_limit);
     }
 
     #[test]
