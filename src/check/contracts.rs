@@ -404,27 +404,17 @@ fn singular(state: NamedFacts, component: &str, explain: bool) -> Verdict {
     )
 }
 
-/// `n · motion` per contact: the rate at which the motion opens (> 0) or closes (< 0) it,
-/// and the tolerance of "zero" for that contact.
-fn rates(
-    facts: &StateFacts,
-    motion: impl Fn(&ContactFact) -> (f64, f64),
-) -> Vec<(&ContactFact, f64, f64)> {
-    facts
-        .contacts
-        .iter()
-        .map(|contact| {
-            let (rate, tol) = motion(contact);
-            (contact, rate, tol)
-        })
-        .collect()
-}
+/// `n · motion` of a contact: the rate at which the motion opens (> 0) or closes (< 0) it,
+/// and the tolerance of "zero" for that contact. Computed where needed, as it is cheaper than
+/// collecting the rates of a predicate into a vector.
+type Rate<'r> = &'r dyn Fn(&ContactFact) -> (f64, f64);
 
 /// A motion is feasible when no regular contact closes and every singular group has an
 /// alternative that does not close. Returns the first obstacle.
-fn obstacle<'a>(rates: &[(&'a ContactFact, f64, f64)]) -> Option<(&'a ContactFact, f64)> {
+fn obstacle<'a>(contacts: &'a [ContactFact], rate: Rate) -> Option<(&'a ContactFact, f64)> {
     let mut groups: HashMap<usize, Vec<(&ContactFact, f64, f64)>> = HashMap::new();
-    for &(contact, rate, tol) in rates {
+    for contact in contacts {
+        let (rate, tol) = rate(contact);
         match contact.group {
             None if rate < -tol => return Some((contact, rate)),
             None => {}
@@ -464,7 +454,7 @@ struct Situation<'a> {
 fn motion_verdict(
     name: &str,
     what: &str,
-    rates: &[(&ContactFact, f64, f64)],
+    rate: Rate,
     situation: Situation,
     tangent: Option<Vector>,
     into_new: impl Fn(&ContactFact) -> Option<String>,
@@ -475,20 +465,21 @@ fn motion_verdict(
         kind,
         explain,
     } = situation;
-    let regular = rates
-        .iter()
-        .filter(|(contact, _, _)| contact.group.is_none());
-    let blocker = obstacle(rates);
+    let contacts = &state.facts.contacts;
     match name {
         "maintaining" => {
-            let breaking: Vec<_> = regular.filter(|(_, rate, tol)| rate.abs() > *tol).collect();
-            match breaking.first() {
+            let breaking = contacts
+                .iter()
+                .filter(|contact| contact.group.is_none())
+                .map(|contact| (contact, rate(contact)))
+                .find(|(_, (rate, tol))| rate.abs() > *tol);
+            match breaking {
                 None => Verdict::new(
                     true,
                     why!(explain, "{what} keeps every contact of `{}`", state.name),
                 ),
-                Some((contact, rate, _)) => {
-                    let effect = if *rate < 0.0 {
+                Some((contact, (rate, _))) => {
+                    let effect = if rate < 0.0 {
                         "presses into"
                     } else {
                         "lifts off"
@@ -500,7 +491,7 @@ fn motion_verdict(
                             "{what} {effect} {} of `{}` (rate {})",
                             describe_contact(contact),
                             state.name,
-                            num(*rate)
+                            num(rate)
                         ),
                     );
                     verdict.suggestion = tangent.map(|tangent| {
@@ -514,7 +505,7 @@ fn motion_verdict(
                 }
             }
         }
-        "detaching" => match blocker {
+        "detaching" => match obstacle(contacts, rate) {
             Some((contact, rate)) => Verdict::new(
                 false,
                 why!(
@@ -526,7 +517,10 @@ fn motion_verdict(
                 ),
             ),
             None => {
-                let lifts = rates.iter().any(|(_, rate, tol)| *rate > *tol);
+                let lifts = contacts.iter().any(|contact| {
+                    let (rate, tol) = rate(contact);
+                    rate > tol
+                });
                 if lifts {
                     Verdict::new(
                         true,
@@ -549,7 +543,7 @@ fn motion_verdict(
                 }
             }
         },
-        _ => match blocker {
+        _ => match obstacle(contacts, rate) {
             Some((contact, rate)) => Verdict::new(
                 true,
                 why!(
@@ -561,17 +555,14 @@ fn motion_verdict(
                 ),
             ),
             None => {
-                let new: Vec<&ContactFact> = if kind == ContractKind::Ensures {
-                    state
-                        .facts
-                        .contacts
+                let new = if kind == ContractKind::Ensures {
+                    contacts
                         .iter()
-                        .filter(|contact| is_new(contact, source.facts))
-                        .collect()
+                        .find(|contact| is_new(contact, source.facts))
                 } else {
-                    Vec::new()
+                    None
                 };
-                let mut verdict = if kind == ContractKind::Ensures && new.is_empty() {
+                let mut verdict = if kind == ContractKind::Ensures && new.is_none() {
                     Verdict::new(
                         false,
                         why!(
@@ -581,11 +572,8 @@ fn motion_verdict(
                             source.name
                         ),
                     )
-                } else if let Some(contact) = new.first() {
-                    let rate = rates
-                        .iter()
-                        .find(|(c, _, _)| std::ptr::eq(*c, *contact))
-                        .map_or(0.0, |(_, rate, _)| *rate);
+                } else if let Some(contact) = new {
+                    let (rate, _) = rate(contact);
                     Verdict::new(
                         false,
                         why!(
@@ -603,7 +591,7 @@ fn motion_verdict(
                         why!(explain, "no contact of `{}` opposes {what}", state.name),
                     )
                 };
-                verdict.suggestion = new.first().and_then(|contact| into_new(contact));
+                verdict.suggestion = new.and_then(into_new);
                 verdict
             }
         },
@@ -618,16 +606,14 @@ fn translation_predicate(
     kind: ContractKind,
     explain: bool,
 ) -> Verdict {
-    let rates = rates(state.facts, |contact| {
-        (contact.normal.dot(&dir), DIRECTION_TOLERANCE)
-    });
+    let rate = |contact: &ContactFact| (contact.normal.dot(&dir), DIRECTION_TOLERANCE);
     // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals), for
     // the suggestion of a failure only.
     let tangent = explain.then(|| tangent_part(dir, state.facts)).flatten();
     motion_verdict(
         name,
         &why!(explain, "moving along {}", vec3(&dir)),
-        &rates,
+        &rate,
         Situation {
             state,
             source,
@@ -673,14 +659,14 @@ fn rotation_predicate(
     kind: ContractKind,
     explain: bool,
 ) -> Verdict {
-    let rates = rates(state.facts, |contact| {
+    let rate = |contact: &ContactFact| {
         let lever = contact.point.coords - centre;
         let velocity = axis.cross(&lever);
         (
             contact.normal.dot(&velocity),
             DIRECTION_TOLERANCE * lever.norm().max(1.0),
         )
-    });
+    };
     let plain = name.trim_start_matches("rotation_");
     motion_verdict(
         plain,
@@ -690,7 +676,7 @@ fn rotation_predicate(
             vec3(&axis),
             vec3(&centre)
         ),
-        &rates,
+        &rate,
         Situation {
             state,
             source,

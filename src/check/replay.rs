@@ -305,19 +305,19 @@ fn never_holds(
             None => false,
         },
         Condition::Compare(_) | Condition::And(..) => {
-            let mut operands = Vec::new();
-            flatten_and(condition, &mut operands);
-            if operands.iter().any(|c| {
-                !matches!(c, Condition::Compare(_)) && never_holds(c, in_call, binding, depth + 1)
-            }) {
+            let mut nested_never = false;
+            for_each_conjunct(condition, &mut |c| {
+                nested_never = nested_never
+                    || (!matches!(c, Condition::Compare(_))
+                        && never_holds(c, in_call, binding, depth + 1));
+            });
+            if nested_never {
                 return true;
             }
-            // Bounds per measure (and its direction); a condition has few operands, so a vector
-            // searched linearly beats hashing formatted keys.
-            let mut bounds: Vec<(BoundKey, Interval)> = Vec::new();
-            for operand in operands {
+            let mut bounds = Bounds::default();
+            for_each_conjunct(condition, &mut |operand| {
                 let Condition::Compare(comparison) = operand else {
-                    continue;
+                    return;
                 };
                 let resolved = match binding {
                     Some(binding) => binding.resolve_expr(&comparison.value, in_call),
@@ -327,7 +327,7 @@ fn never_holds(
                     }),
                 };
                 let Some(Expr::Quantity(quantity)) = resolved.map(|r| r.expr) else {
-                    continue;
+                    return;
                 };
                 let value = quantity
                     .unit
@@ -338,7 +338,7 @@ fn never_holds(
                     Measure::Force { along: Some(e), .. }
                     | Measure::Torque { about: Some(e), .. } => match vector_value(e) {
                         Some(v) => Some([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]),
-                        None => continue,
+                        None => return,
                     },
                     _ => None,
                 };
@@ -348,22 +348,7 @@ fn never_holds(
                 } else {
                     f64::NEG_INFINITY
                 };
-                let index = match bounds.iter().position(|(k, _)| *k == key) {
-                    Some(index) => index,
-                    None => {
-                        bounds.push((
-                            key,
-                            Interval {
-                                low: floor,
-                                low_open: false,
-                                high: f64::INFINITY,
-                                high_open: false,
-                            },
-                        ));
-                        bounds.len() - 1
-                    }
-                };
-                let interval = &mut bounds[index].1;
+                let interval = bounds.of(key, floor);
                 let raise = |interval: &mut Interval, low: f64, open: bool| {
                     if low > interval.low || (low == interval.low && open) {
                         interval.low = low;
@@ -387,16 +372,63 @@ fn never_holds(
                     }
                     CompareOp::NotEqual => {}
                 }
-            }
-            bounds.iter().any(|(_, interval)| interval.is_empty())
+            });
+            bounds.any_empty()
         }
     }
 }
 
-fn flatten_and<'c>(condition: &'c Condition, out: &mut Vec<&'c Condition>) {
+/// Calls `visit` on each operand of the `and`s at the top of `condition`, in order (on the
+/// condition itself when it is no `and`).
+fn for_each_conjunct<'c>(condition: &'c Condition, visit: &mut dyn FnMut(&'c Condition)) {
     match condition {
-        Condition::And(operands, _) => operands.iter().for_each(|c| flatten_and(c, out)),
-        other => out.push(other),
+        Condition::And(operands, _) => operands.iter().for_each(|c| for_each_conjunct(c, visit)),
+        other => visit(other),
+    }
+}
+
+/// How many measures' bounds [`Bounds`] keeps without allocating: a condition has few.
+const INLINE_BOUNDS: usize = 4;
+
+/// The bounds of a conjunction per measure (and its direction), searched linearly.
+#[derive(Default)]
+struct Bounds {
+    inline: [Option<(BoundKey, Interval)>; INLINE_BOUNDS],
+    more: Vec<(BoundKey, Interval)>,
+}
+
+impl Bounds {
+    /// The interval of `key`, from `floor` to infinity when it is new.
+    fn of(&mut self, key: BoundKey, floor: f64) -> &mut Interval {
+        let fresh = Interval {
+            low: floor,
+            low_open: false,
+            high: f64::INFINITY,
+            high_open: false,
+        };
+        let index = self
+            .inline
+            .iter()
+            .position(|slot| slot.as_ref().is_none_or(|(k, _)| *k == key));
+        if let Some(index) = index {
+            return &mut self.inline[index].get_or_insert((key, fresh)).1;
+        }
+        let index = match self.more.iter().position(|(k, _)| *k == key) {
+            Some(index) => index,
+            None => {
+                self.more.push((key, fresh));
+                self.more.len() - 1
+            }
+        };
+        &mut self.more[index].1
+    }
+
+    fn any_empty(&self) -> bool {
+        self.inline
+            .iter()
+            .flatten()
+            .chain(&self.more)
+            .any(|(_, interval)| interval.is_empty())
     }
 }
 

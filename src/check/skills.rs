@@ -293,10 +293,12 @@ pub fn check_call<'a>(
         return None;
     };
     let param_names = || skill.params.iter().map(|param| param.name.as_str());
-    // A call gives a handful of arguments: a vector searched linearly beats a set.
-    let mut given: Vec<&str> = Vec::with_capacity(call.args.len() + 2);
-    for arg in &call.args {
-        if given.contains(&arg.name.text.as_str()) {
+    // A call gives a handful of arguments: searching them linearly beats collecting a set.
+    for (index, arg) in call.args.iter().enumerate() {
+        if call.args[..index]
+            .iter()
+            .any(|earlier| earlier.name.text == arg.name.text)
+        {
             sink.push(
                 Problem::error(
                     codes::DUPLICATE,
@@ -307,7 +309,6 @@ pub fn check_call<'a>(
             );
             continue;
         }
-        given.push(arg.name.text.as_str());
         let Some(param) = skill.param(&arg.name.text) else {
             sink.push(no_such_parameter(skill, &arg.name, param_names()));
             continue;
@@ -333,13 +334,15 @@ pub fn check_call<'a>(
             None => {}
         }
     }
+    // The flag, when it names a flag (or untyped) parameter.
+    let mut given_flag = None;
     if let Some(flag) = &call.flag {
         match skill.param(&flag.text) {
             Some(ParamInfo {
                 ty: Some(Type::Flag) | None,
                 ..
             }) => {
-                given.push(flag.text.as_str());
+                given_flag = Some(flag.text.as_str());
             }
             Some(param) => {
                 let ty = param.ty.unwrap_or(Type::Flag);
@@ -352,13 +355,14 @@ pub fn check_call<'a>(
             None => sink.push(no_such_parameter(skill, flag, param_names())),
         }
     }
+    let mut given_until = false;
     if let Some(until) = &call.until {
         match skill.param("until") {
             Some(ParamInfo {
                 ty: Some(Type::Condition),
                 ..
             }) => {
-                given.push("until");
+                given_until = true;
                 check_condition(sink, scope, until);
             }
             _ => sink.push(
@@ -376,7 +380,13 @@ pub fn check_call<'a>(
     }
     for param in &skill.params {
         let required = param.default.is_none() && param.ty != Some(Type::Flag);
-        if required && !given.contains(&param.name.as_str()) {
+        if !required {
+            continue;
+        }
+        let given = call.args.iter().any(|arg| arg.name.text == param.name)
+            || given_flag == Some(param.name.as_str())
+            || (given_until && param.name == "until");
+        if !given {
             let ty = param.ty.unwrap_or(Type::Direction);
             sink.push(
                 Problem::error(
