@@ -72,7 +72,10 @@ fn span() -> Span {
 fn name() -> impl Strategy<Value = Name> {
     "[a-z_][a-z0-9_]{0,7}"
         .prop_filter("not a keyword", |text| !TAKEN.contains(&text.as_str()))
-        .prop_map(|text| Name { text, span: span() })
+        .prop_map(|text| Name {
+            text: text.into(),
+            span: span(),
+        })
 }
 
 fn number() -> impl Strategy<Value = f64> {
@@ -116,7 +119,7 @@ fn text() -> impl Strategy<Value = Text> {
 
 fn comment() -> impl Strategy<Value = Comment> {
     "[^\r\n]{0,20}".prop_map(|text| Comment {
-        text: text.trim_end().to_string(),
+        text: text.trim_end().into(),
         span: span(),
     })
 }

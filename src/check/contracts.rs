@@ -243,7 +243,7 @@ pub fn vec3(v: &Vector) -> String {
 
 fn culprit_of(expr: &Expr) -> Option<String> {
     match expr {
-        Expr::Ref(name) => Some(name.text.clone()),
+        Expr::Ref(name) => Some(name.text.to_string()),
         _ => None,
     }
 }

@@ -248,7 +248,7 @@ pub fn check_parsed(
                 .help("give each task its own name"),
             );
         }
-        if state_names.contains(&task.from.text) {
+        if state_names.contains(task.from.text.as_str()) {
             used.insert(&task.from.text);
         } else {
             sink.push(unknown_state(&task.from, &state_names));
@@ -309,7 +309,7 @@ pub fn check_task_against(
         registry: &registry,
         states: Some(&state_names),
     };
-    if !state_names.contains(&task.from.text) {
+    if !state_names.contains(task.from.text.as_str()) {
         sink.push(unknown_state(&task.from, &state_names));
     }
     check_task(&mut sink, &context, task, &mut NameSet::default());
@@ -386,7 +386,7 @@ fn check_header(sink: &mut Sink, program: &Program, scene: Option<&SceneInfo>) {
         if name.text == *expected {
             continue;
         }
-        let known = info.objects.contains(&name.text)
+        let known = info.objects.iter().any(|object| *object == name.text)
             || name.text == info.held
             || name.text == info.environment;
         let problem = if known {

@@ -53,12 +53,12 @@ pub struct SkillInfo {
 impl SkillInfo {
     pub fn new(decl: &SkillDecl, file: &SourceFile, stdlib: bool) -> SkillInfo {
         SkillInfo {
-            name: decl.name.text.clone(),
+            name: decl.name.text.to_string(),
             params: decl
                 .params
                 .iter()
                 .map(|param| ParamInfo {
-                    name: param.name.text.clone(),
+                    name: param.name.text.to_string(),
                     ty: Type::from_name(&param.ty.text),
                     default: param.default.clone(),
                     span: param.span,
@@ -241,7 +241,7 @@ fn check_target(sink: &mut Sink, context: &StatementContext, target: &Option<Nam
                 .at(target.span, "`-> state` belongs in a task")
                 .help("states are the program's; remove `-> state` here and write it on the call in the task"),
         ),
-        Some(states) if !states.contains(&target.text) => sink.push(unknown_state(target, states)),
+        Some(states) if !states.contains(target.text.as_str()) => sink.push(unknown_state(target, states)),
         Some(_) => {}
     }
 }

@@ -252,7 +252,7 @@ fn bind_call(
 ) -> Result<HashMap<String, Value>, ExecError> {
     let mut env: HashMap<String, Value> = HashMap::new();
     for arg in &call.args {
-        env.insert(arg.name.text.clone(), eval(&arg.value, caller)?);
+        env.insert(arg.name.text.to_string(), eval(&arg.value, caller)?);
     }
     for param in &skill.params {
         if param.ty == Some(crate::check::types::Type::Flag) {
@@ -312,7 +312,7 @@ fn eval(expr: &Expr, env: &HashMap<String, Value>) -> Result<Value, ExecError> {
         Expr::Quantity(q) => Value::Scalar(q.unit.map_or(q.value, |unit| unit.to_base(q.value))),
         Expr::Text(text) => Value::Text(text.value.clone()),
         Expr::Ref(name) => env
-            .get(&name.text)
+            .get(name.text.as_str())
             .cloned()
             .ok_or_else(|| internal(format!("`{}` is not bound", name.text)))?,
         Expr::Condition(condition) => Value::Condition(bind_condition(condition, env)?),
@@ -359,7 +359,7 @@ pub(crate) fn bind_condition(
             };
             Cond::Compare(measure, comparison.op, scalar(&comparison.value, env)?)
         }
-        Condition::Ref(name) => match env.get(&name.text) {
+        Condition::Ref(name) => match env.get(name.text.as_str()) {
             Some(Value::Condition(c)) => c.clone(),
             _ => {
                 return Err(internal(format!(
@@ -404,7 +404,7 @@ fn bind_motion(
             Some(ast::Precise {
                 condition: Some(flag),
                 ..
-            }) => matches!(env.get(&flag.text), Some(Value::Flag(true))),
+            }) => matches!(env.get(flag.text.as_str()), Some(Value::Flag(true))),
         },
     };
     for component in &motion.components {

@@ -111,10 +111,10 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             next: 0,
             start_time,
             trace: Vec::new(),
-            current: task.from.text.clone(),
+            current: task.from.text.to_string(),
             report: RunReport {
                 success: true,
-                final_state: task.from.text.clone(),
+                final_state: task.from.text.to_string(),
                 statements: Vec::new(),
                 duration: 0.0,
                 failure: None,
@@ -144,7 +144,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             self.report.failure = Some(problem.in_file(&self.program.borrow().file));
         } else {
             if let Some(target) = statement.target() {
-                self.report.final_state = target.text.clone();
+                self.report.final_state = target.text.to_string();
             }
             if self.next == self.statements.len() {
                 self.arm.stop()?;
@@ -171,7 +171,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             }
             None => {
                 if let Some(target) = statement.target() {
-                    self.report.final_state = target.text.clone();
+                    self.report.final_state = target.text.to_string();
                 }
                 Ok((report, None))
             }
@@ -229,7 +229,7 @@ impl<P: BorrowMut<LoadedProgram>, A: Arm> Execution<P, A> {
             outcome,
             time,
             max_force,
-            target: statement.target().map(|t| t.text.clone()),
+            target: statement.target().map(|t| t.text.to_string()),
             recovery,
         };
         Ok((report, failure))
@@ -297,7 +297,7 @@ fn statement_kind(statement: &Statement) -> String {
             if call.name.text == "move" && precise {
                 "move_precise".to_string()
             } else {
-                call.name.text.clone()
+                call.name.text.to_string()
             }
         }
         Statement::Motion(_) => "motion".to_string(),

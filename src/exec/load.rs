@@ -226,13 +226,13 @@ impl LoadedProgram {
         let mut states = HashMap::new();
         for decl in program.states() {
             let pose = state_pose(decl).ok_or_else(|| ExecError::StatePose {
-                name: decl.name.text.clone(),
+                name: decl.name.text.to_string(),
             })?;
             let signature = geometry.signature(&pose)?;
             states.insert(
-                decl.name.text.clone(),
+                decl.name.text.to_string(),
                 ExpectedState {
-                    name: decl.name.text.clone(),
+                    name: decl.name.text.to_string(),
                     pose,
                     signature,
                 },
@@ -306,10 +306,10 @@ impl LoadedProgram {
     /// The pose of the task's `from` state.
     pub fn start_pose(&self, task: &TaskDecl) -> Result<Pose, ExecError> {
         self.states
-            .get(&task.from.text)
+            .get(task.from.text.as_str())
             .map(|s| s.pose)
             .ok_or_else(|| ExecError::StatePose {
-                name: task.from.text.clone(),
+                name: task.from.text.to_string(),
             })
     }
 }

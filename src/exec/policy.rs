@@ -150,7 +150,7 @@ impl Interpreter<'_> {
     ) -> Result<Handled, ExecError> {
         let target = statement
             .target()
-            .map(|t| t.text.clone())
+            .map(|t| t.text.to_string())
             .unwrap_or_default();
         let mut notes: Vec<String> = note.iter().map(|n| n.text.clone()).collect();
         let code = note.as_ref().map_or(codes::STATE, |n| n.code);
@@ -241,7 +241,7 @@ impl Interpreter<'_> {
     /// Runs a statement's primitives and verifies its `-> state`.
     pub(super) fn attempt(&mut self, statement: &Statement) -> Result<Attempt, ExecError> {
         let primitives = self.skills.expand(statement)?;
-        self.target = statement.target().map(|t| t.text.clone());
+        self.target = statement.target().map(|t| t.text.to_string());
         let context = self.context();
         let precise = primitives.iter().find_map(|p| match p {
             Primitive::Motion(m) if m.precise => Some(match m.linear {
@@ -300,7 +300,7 @@ impl Interpreter<'_> {
         let pose = self.arm.measure()?.pose;
         let reached = self.program.geometry.signature(&pose)?;
         Ok(if self.reached(&reached, &target.text) {
-            self.current = target.text.clone();
+            self.current = target.text.to_string();
             Attempt::Done
         } else {
             Attempt::Mismatch {

@@ -4,6 +4,7 @@
 //! comment after it) so that the formatter keeps them. Spans compare like any other field;
 //! [`super::spans::without_spans`] removes them to compare trees by structure and text.
 
+use super::small_string::SmallString;
 use super::units::Unit;
 
 /// A byte range `start..end` in the source text.
@@ -35,7 +36,7 @@ impl From<Span> for miette::SourceSpan {
 /// whitespace removed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comment {
-    pub text: String,
+    pub text: SmallString,
     pub span: Span,
 }
 
@@ -80,7 +81,7 @@ impl<T> Block<T> {
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Name {
-    pub text: String,
+    pub text: SmallString,
     pub span: Span,
 }
 

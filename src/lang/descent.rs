@@ -15,6 +15,7 @@ use super::ast::*;
 use super::diagnostic::{codes, Problem};
 use super::keywords::is_reserved;
 use super::parser::MAX_NESTING;
+use super::small_string::SmallString;
 use super::units::Unit;
 
 /// Parses `text`; `Err(offset)` is the furthest place a rule failed (the text does not follow
@@ -311,7 +312,7 @@ impl<'t> Descent<'t> {
         self.pos += length;
         let text = &self.text[start + 1..self.pos];
         Some(Comment {
-            text: text.trim_end().to_string(),
+            text: SmallString::new(text.trim_end()),
             span: self.span_from(start),
         })
     }
@@ -332,7 +333,7 @@ impl<'t> Descent<'t> {
 
     fn name(&self, span: Span) -> Name {
         Name {
-            text: self.text[span.start..span.end].to_string(),
+            text: SmallString::new(&self.text[span.start..span.end]),
             span,
         }
     }

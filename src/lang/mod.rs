@@ -8,6 +8,7 @@ pub mod diagnostic;
 pub mod format;
 pub mod keywords;
 mod parser;
+pub mod small_string;
 pub mod spans;
 pub mod suggest;
 pub mod units;

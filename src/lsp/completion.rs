@@ -36,7 +36,7 @@ fn state_items(document: &Document) -> impl Iterator<Item = CompletionItem> + '_
 /// A skill with a snippet of its required parameters.
 fn skill_item(entry: &SkillEntry) -> CompletionItem {
     let name = &entry.decl.name.text;
-    let mut snippet = name.clone();
+    let mut snippet = name.to_string();
     let required = entry
         .decl
         .params
@@ -49,7 +49,7 @@ fn skill_item(entry: &SkillEntry) -> CompletionItem {
         ));
     }
     CompletionItem {
-        label: name.clone(),
+        label: name.to_string(),
         kind: Some(CompletionItemKind::FUNCTION),
         detail: Some(format_signature(entry.decl)),
         documentation: entry.doc.clone().map(Documentation::String),

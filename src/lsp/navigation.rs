@@ -90,7 +90,7 @@ pub fn symbols(document: &Document) -> Vec<DocumentSymbol> {
             };
             #[allow(deprecated)] // `deprecated` is a required field of the protocol's type.
             Some(DocumentSymbol {
-                name: name.text.clone(),
+                name: name.text.to_string(),
                 detail: Some(detail.to_string()),
                 kind,
                 tags: None,

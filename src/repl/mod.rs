@@ -362,7 +362,7 @@ impl Session {
                 .statements()
                 .get(number - 1)
                 .and_then(|s| s.target())
-                .map(|t| t.text.clone());
+                .map(|t| t.text.to_string());
             if let Some(target) = target {
                 let reached = execution.report().success;
                 if reached
