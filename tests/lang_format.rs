@@ -337,7 +337,7 @@ fn statement() -> BoxedStrategy<Statement> {
                 name,
                 args,
                 flag,
-                until,
+                until: until.map(Box::new),
                 target,
                 span: span()
             })),
@@ -350,7 +350,7 @@ fn statement() -> BoxedStrategy<Statement> {
             .prop_map(
                 |(components, until, precise, target)| Statement::Motion(Motion {
                     components,
-                    until,
+                    until: until.map(Box::new),
                     precise: precise.map(|condition| Precise {
                         condition,
                         span: span()
@@ -367,17 +367,17 @@ fn statement() -> BoxedStrategy<Statement> {
 fn task_item() -> impl Strategy<Value = TaskItem> {
     prop_oneof![
         4 => statement().prop_map(TaskItem::Statement),
-        1 => (condition(), text()).prop_map(|(condition, message)| TaskItem::Guard(Guard {
+        1 => (condition(), text()).prop_map(|(condition, message)| TaskItem::Guard(Box::new(Guard {
             condition,
             action: GuardAction::Abort(message),
             span: span()
-        })),
+        }))),
         1 => (condition(), prop::option::of(comment()), block(statement(), 3)).prop_map(
-            |(condition, open_comment, body)| TaskItem::Guard(Guard {
+            |(condition, open_comment, body)| TaskItem::Guard(Box::new(Guard {
                 condition,
                 action: GuardAction::Recover { open_comment, body },
                 span: span()
-            })
+            }))
         ),
         1 => (prop::option::of(comment()), block(statement(), 3)).prop_map(|(open_comment, body)| {
             TaskItem::OnError(OnError { open_comment, body, span: span() })

@@ -271,7 +271,8 @@ pub struct TaskDecl {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum TaskItem {
-    Guard(Guard),
+    /// Boxed: a guard is large and rare, and every line of a task is as large as its largest item.
+    Guard(Box<Guard>),
     OnError(OnError),
     Statement(Statement),
 }
@@ -336,7 +337,8 @@ pub struct Call {
     pub name: Name,
     pub args: Vec<Arg>,
     pub flag: Option<Name>,
-    pub until: Option<Condition>,
+    /// Boxed: a condition is large, and the statement moves through the parser's attempts.
+    pub until: Option<Box<Condition>>,
     pub target: Option<Name>,
     pub span: Span,
 }
@@ -353,7 +355,8 @@ pub struct Arg {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     pub components: Vec<Component>,
-    pub until: Option<Condition>,
+    /// Boxed: a condition is large, and the statement moves through the parser's attempts.
+    pub until: Option<Box<Condition>>,
     pub precise: Option<Precise>,
     pub target: Option<Name>,
     pub span: Span,

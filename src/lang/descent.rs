@@ -638,7 +638,7 @@ impl<'t> Descent<'t> {
     /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line.
     fn line_of<T>(
         &mut self,
-        end: fn(&mut Self) -> Option<()>,
+        end: impl FnOnce(&mut Self) -> Option<()>,
         item: impl FnOnce(&mut Self) -> Option<T>,
         item_first: bool,
     ) -> Option<LineKind<T>> {
@@ -1013,8 +1013,8 @@ impl<'t> Descent<'t> {
     /// line (`item_first`: the grammar tries the item before the other two).
     fn lines<T>(
         &mut self,
-        end: fn(&mut Self) -> Option<()>,
-        item: fn(&mut Self) -> Option<T>,
+        end: impl Fn(&mut Self) -> Option<()> + Copy,
+        item: impl Fn(&mut Self) -> Option<T> + Copy,
         item_first: bool,
     ) -> Block<T> {
         let mut lines = Lines::new();
@@ -1040,7 +1040,7 @@ impl<'t> Descent<'t> {
     /// `on error`).
     fn braced<T>(
         &mut self,
-        item: fn(&mut Self) -> Option<T>,
+        item: impl Fn(&mut Self) -> Option<T> + Copy,
     ) -> Option<(Option<Comment>, Block<T>)> {
         self.open(b'{')?;
         self.ws();
@@ -1087,7 +1087,7 @@ impl<'t> Descent<'t> {
             return Some(TaskItem::Statement(statement));
         }
         if let Some(guard) = self.attempt(Self::guard) {
-            return Some(TaskItem::Guard(guard));
+            return Some(TaskItem::Guard(Box::new(guard)));
         }
         self.attempt(Self::on_error).map(TaskItem::OnError)
     }
@@ -1199,10 +1199,10 @@ impl<'t> Descent<'t> {
     }
 
     /// `until_clause = { kw_until ~ condition }`.
-    fn until(&mut self) -> Option<Condition> {
+    fn until(&mut self) -> Option<Box<Condition>> {
         self.keyword("until")?;
         self.ws();
-        self.condition()
+        self.condition().map(Box::new)
     }
 
     /// `motion_stmt = { kw_motion ~ component ~ ("," ~ component)* ~ until_clause? ~

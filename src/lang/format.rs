@@ -304,7 +304,7 @@ impl Printer {
                     self.out.push(' ');
                     self.out.push_str(&flag.text);
                 }
-                self.until_and_target(&call.until, &call.target);
+                self.until_and_target(call.until.as_deref(), &call.target);
             }
             Statement::Motion(motion) => {
                 self.out.push_str("motion ");
@@ -325,12 +325,12 @@ impl Printer {
                         self.out.push_str(&flag.text);
                     }
                 }
-                self.until_and_target(&None, &motion.target);
+                self.until_and_target(None, &motion.target);
             }
         }
     }
 
-    fn until_and_target(&mut self, until: &Option<Condition>, target: &Option<Name>) {
+    fn until_and_target(&mut self, until: Option<&Condition>, target: &Option<Name>) {
         if let Some(until) = until {
             self.out.push_str(" until ");
             self.condition(until, false);

@@ -68,12 +68,12 @@ pub fn task_statements(task: &TaskDecl) -> Vec<(&Statement, Option<&Name>)> {
                     other => other.target(),
                 };
             }
-            TaskItem::Guard(Guard {
-                action: GuardAction::Recover { body, .. },
-                ..
-            })
-            | TaskItem::OnError(OnError { body, .. }) => block_statements(body, &mut out),
-            TaskItem::Guard(_) => {}
+            TaskItem::Guard(guard) => {
+                if let GuardAction::Recover { body, .. } = &guard.action {
+                    block_statements(body, &mut out);
+                }
+            }
+            TaskItem::OnError(OnError { body, .. }) => block_statements(body, &mut out),
         }
     }
     out
