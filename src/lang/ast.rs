@@ -4,6 +4,7 @@
 //! comment after it) so that the formatter keeps them. Spans compare like any other field;
 //! [`super::spans::without_spans`] removes them to compare trees by structure and text.
 
+use super::small_string::SmallString;
 use super::units::Unit;
 
 /// A byte range `start..end` in the source text.
@@ -35,7 +36,7 @@ impl From<Span> for miette::SourceSpan {
 /// whitespace removed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comment {
-    pub text: String,
+    pub text: SmallString,
     pub span: Span,
 }
 
@@ -80,7 +81,7 @@ impl<T> Block<T> {
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Name {
-    pub text: String,
+    pub text: SmallString,
     pub span: Span,
 }
 
@@ -270,7 +271,8 @@ pub struct TaskDecl {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum TaskItem {
-    Guard(Guard),
+    /// Boxed: a guard is large and rare, and every line of a task is as large as its largest item.
+    Guard(Box<Guard>),
     OnError(OnError),
     Statement(Statement),
 }
@@ -335,7 +337,8 @@ pub struct Call {
     pub name: Name,
     pub args: Vec<Arg>,
     pub flag: Option<Name>,
-    pub until: Option<Condition>,
+    /// Boxed: a condition is large, and the statement moves through the parser's attempts.
+    pub until: Option<Box<Condition>>,
     pub target: Option<Name>,
     pub span: Span,
 }
@@ -352,7 +355,8 @@ pub struct Arg {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion {
     pub components: Vec<Component>,
-    pub until: Option<Condition>,
+    /// Boxed: a condition is large, and the statement moves through the parser's attempts.
+    pub until: Option<Box<Condition>>,
     pub precise: Option<Precise>,
     pub target: Option<Name>,
     pub span: Span,

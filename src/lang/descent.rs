@@ -15,6 +15,7 @@ use super::ast::*;
 use super::diagnostic::{codes, Problem};
 use super::keywords::is_reserved;
 use super::parser::MAX_NESTING;
+use super::small_string::SmallString;
 use super::units::Unit;
 
 /// Parses `text`; `Err(offset)` is the furthest place a rule failed (the text does not follow
@@ -26,10 +27,12 @@ pub fn parse(text: &str) -> Result<(Program, Vec<Problem>), usize> {
         pos: 0,
         furthest: 0,
         problems: Vec::new(),
+        depth: 0,
+        too_deep: false,
     };
     match parser.program() {
-        Some(program) => Ok((program, parser.problems)),
-        None => Err(parser.furthest),
+        Some(program) if !parser.too_deep => Ok((program, parser.problems)),
+        _ => Err(parser.furthest),
     }
 }
 
@@ -47,6 +50,7 @@ fn is_wc(byte: u8) -> bool {
 struct Mark {
     pos: usize,
     problems: usize,
+    depth: usize,
 }
 
 struct Descent<'t> {
@@ -55,6 +59,11 @@ struct Descent<'t> {
     pos: usize,
     furthest: usize,
     problems: Vec<Problem>,
+    /// Brackets opened by the rules under way, at most [`MAX_NESTING`].
+    depth: usize,
+    /// A bracket would have opened level `MAX_NESTING + 1`: the parse fails, and the nesting
+    /// pre-scan words the error.
+    too_deep: bool,
 }
 
 /// Collects the lines of a block with their comments, blank lines collapsed.
@@ -151,6 +160,7 @@ impl<'t> Descent<'t> {
         Mark {
             pos: self.pos,
             problems: self.problems.len(),
+            depth: self.depth,
         }
     }
 
@@ -158,6 +168,7 @@ impl<'t> Descent<'t> {
         self.furthest = self.furthest.max(self.pos);
         self.pos = mark.pos;
         self.problems.truncate(mark.problems);
+        self.depth = mark.depth;
     }
 
     /// Runs `rule`; on failure gives back what it consumed.
@@ -221,6 +232,25 @@ impl<'t> Descent<'t> {
         }
     }
 
+    /// An opening bracket, one level deeper; past [`MAX_NESTING`] levels the parse fails (a
+    /// parse that succeeds has consumed every bracket, so the pre-scan's levels are these).
+    fn open(&mut self, bracket: u8) -> Option<()> {
+        if self.peek() == Some(bracket) && self.depth == MAX_NESTING {
+            self.too_deep = true;
+            return self.fail();
+        }
+        self.byte(bracket)?;
+        self.depth += 1;
+        Some(())
+    }
+
+    /// A closing bracket, one level up.
+    fn close(&mut self, bracket: u8) -> Option<()> {
+        self.byte(bracket)?;
+        self.depth -= 1;
+        Some(())
+    }
+
     /// `kw_WORD = @{ "WORD" ~ !wc }`.
     fn keyword(&mut self, word: &str) -> Option<()> {
         let end = self.pos + word.len();
@@ -282,7 +312,7 @@ impl<'t> Descent<'t> {
         self.pos += length;
         let text = &self.text[start + 1..self.pos];
         Some(Comment {
-            text: text.trim_end().to_string(),
+            text: SmallString::new(text.trim_end()),
             span: self.span_from(start),
         })
     }
@@ -303,7 +333,7 @@ impl<'t> Descent<'t> {
 
     fn name(&self, span: Span) -> Name {
         Name {
-            text: self.text[span.start..span.end].to_string(),
+            text: SmallString::new(&self.text[span.start..span.end]),
             span,
         }
     }
@@ -531,7 +561,7 @@ impl<'t> Descent<'t> {
     fn vector(&mut self) -> Option<VectorLit> {
         self.attempt(|p| {
             let start = p.pos;
-            p.byte(b'[')?;
+            p.open(b'[')?;
             let mut components = [0.0; 3];
             for (index, component) in components.iter_mut().enumerate() {
                 if index > 0 {
@@ -542,7 +572,7 @@ impl<'t> Descent<'t> {
                 *component = p.number()?;
             }
             p.ws();
-            p.byte(b']')?;
+            p.close(b']')?;
             p.ws();
             let unit = p.attempt(Self::unit);
             Some(VectorLit {
@@ -608,7 +638,7 @@ impl<'t> Descent<'t> {
     /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line.
     fn line_of<T>(
         &mut self,
-        end: fn(&mut Self) -> Option<()>,
+        end: impl FnOnce(&mut Self) -> Option<()>,
         item: impl FnOnce(&mut Self) -> Option<T>,
         item_first: bool,
     ) -> Option<LineKind<T>> {
@@ -714,7 +744,7 @@ impl<'t> Descent<'t> {
         self.attempt(|p| {
             p.keyword(word)?;
             p.ws();
-            p.byte(b'(')?;
+            p.open(b'(')?;
             let mut values = [0; N];
             for (index, value) in values.iter_mut().enumerate() {
                 p.ws();
@@ -725,7 +755,7 @@ impl<'t> Descent<'t> {
                 *value = p.integer()?;
             }
             p.ws();
-            p.byte(b')')?;
+            p.close(b')')?;
             Some(values)
         })
     }
@@ -761,11 +791,11 @@ impl<'t> Descent<'t> {
         self.ws();
         let name = self.ident()?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let params = self.attempt(Self::params).unwrap_or_default();
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         self.ws();
         let (header_comment, contracts) = self
             .attempt(Self::skill_header)
@@ -918,7 +948,7 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         self.keyword("transition")?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let component = self.word()?;
         self.ws();
@@ -930,7 +960,7 @@ impl<'t> Descent<'t> {
         self.ws();
         let to = self.word()?;
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(Predicate::Transition {
             component,
             from,
@@ -944,7 +974,7 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         let name = self.word()?;
         self.ws();
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let mut args = Vec::new();
         if let Some(first) = self.attempt(Self::pred_arg) {
@@ -961,7 +991,7 @@ impl<'t> Descent<'t> {
             });
         }
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(Predicate::Call {
             name,
             args,
@@ -983,8 +1013,8 @@ impl<'t> Descent<'t> {
     /// line (`item_first`: the grammar tries the item before the other two).
     fn lines<T>(
         &mut self,
-        end: fn(&mut Self) -> Option<()>,
-        item: fn(&mut Self) -> Option<T>,
+        end: impl Fn(&mut Self) -> Option<()> + Copy,
+        item: impl Fn(&mut Self) -> Option<T> + Copy,
         item_first: bool,
     ) -> Block<T> {
         let mut lines = Lines::new();
@@ -1010,9 +1040,9 @@ impl<'t> Descent<'t> {
     /// `on error`).
     fn braced<T>(
         &mut self,
-        item: fn(&mut Self) -> Option<T>,
+        item: impl Fn(&mut Self) -> Option<T> + Copy,
     ) -> Option<(Option<Comment>, Block<T>)> {
-        self.byte(b'{')?;
+        self.open(b'{')?;
         self.ws();
         let open_comment = self.attempt(Self::comment);
         self.ws();
@@ -1020,7 +1050,7 @@ impl<'t> Descent<'t> {
         self.ws();
         let body = self.lines(Self::line_end, item, true);
         self.ws();
-        self.byte(b'}')?;
+        self.close(b'}')?;
         Some((open_comment, body))
     }
 
@@ -1057,7 +1087,7 @@ impl<'t> Descent<'t> {
             return Some(TaskItem::Statement(statement));
         }
         if let Some(guard) = self.attempt(Self::guard) {
-            return Some(TaskItem::Guard(guard));
+            return Some(TaskItem::Guard(Box::new(guard)));
         }
         self.attempt(Self::on_error).map(TaskItem::OnError)
     }
@@ -1169,10 +1199,10 @@ impl<'t> Descent<'t> {
     }
 
     /// `until_clause = { kw_until ~ condition }`.
-    fn until(&mut self) -> Option<Condition> {
+    fn until(&mut self) -> Option<Box<Condition>> {
         self.keyword("until")?;
         self.ws();
-        self.condition()
+        self.condition().map(Box::new)
     }
 
     /// `motion_stmt = { kw_motion ~ component ~ ("," ~ component)* ~ until_clause? ~
@@ -1343,11 +1373,11 @@ impl<'t> Descent<'t> {
 
     /// `"(" ~ INNER ~ ")"`, the first alternative of `cond_atom` and `pred_atom`.
     fn parenthesized<L: Logic>(&mut self) -> Option<L> {
-        self.byte(b'(')?;
+        self.open(b'(')?;
         self.ws();
         let inner = self.logic(true)?;
         self.ws();
-        self.byte(b')')?;
+        self.close(b')')?;
         Some(inner)
     }
 
@@ -1447,6 +1477,8 @@ mod tests {
             pos: 0,
             furthest: 0,
             problems: Vec::new(),
+            depth: 0,
+            too_deep: false,
         };
         let value = parser.number().unwrap();
         assert_eq!(parser.pos, text.len(), "{text}");
