@@ -68,15 +68,83 @@ impl Analyzer {
     /// Detects the contacts at `observed`, corrects the pose so that they hold exactly (dropping
     /// those that cannot), detects again until no new contact appears, and computes the indices.
     pub fn analyze(&mut self, observed: &Pose) -> Result<FrameAnalysis, DofError> {
+        self.analyze_from(observed, observed)
+    }
+
+    /// The frame's analysis when it is explained by the contact relation `pairs` (a neighbouring
+    /// frame's): the observed pose moved so that those pairs hold exactly, with every contact
+    /// that holds there; a feature pair that would penetrate there is held too (the solids
+    /// stop at it). `None` when no pose within the correction limits makes them hold.
+    /// `dropped` lists every pair within the tolerance at the observed pose that the explanation
+    /// does not keep.
+    pub fn analyze_onto(
+        &mut self,
+        observed: &Pose,
+        pairs: &[(ContactKind, Feature, Feature)],
+    ) -> Result<Option<FrameAnalysis>, DofError> {
+        // A pair that penetrates at the explaining pose is one more contact: solids stop there.
+        let mut pairs = pairs.to_vec();
+        let residual = self.limits.residual;
+        let mut rounds = 0;
+        let (corrected, mut contacts) = loop {
+            let Some(corrected) = contact::correct_onto(
+                &self.held,
+                &self.environment,
+                observed,
+                &pairs,
+                &self.limits,
+            ) else {
+                return Ok(None);
+            };
+            let contacts = self.detect(&corrected, &HashSet::new());
+            let penetrating: Vec<_> = contacts
+                .contacts
+                .iter()
+                .filter(|c| c.gap < -residual)
+                .map(|c| c.pair())
+                .collect();
+            if penetrating.is_empty() {
+                break (corrected, contacts);
+            }
+            rounds += 1;
+            if rounds == ROUNDS {
+                return Ok(None);
+            }
+            pairs.extend(penetrating);
+        };
+        contacts.retain(|c| c.gap.abs() <= residual);
+        let kept: HashSet<_> = contacts.contacts.iter().map(|c| c.pair()).collect();
+        let evidence = self.detect(observed, &HashSet::new());
+        let mut dropped: Vec<_> = evidence
+            .contacts
+            .iter()
+            .map(|c| c.pair())
+            .filter(|pair| !kept.contains(pair))
+            .collect();
+        dropped.sort_unstable();
+        dropped.dedup();
+        let indices = self.indices(&contacts)?;
+        Ok(Some(FrameAnalysis {
+            observed: *observed,
+            corrected,
+            contacts,
+            dropped,
+            indices,
+        }))
+    }
+
+    /// [`Self::analyze`] with the detection and correction starting at `start` (the observed pose
+    /// or one moved onto a neighbour's contacts); `observed` is what the result records.
+    fn analyze_from(&mut self, observed: &Pose, start: &Pose) -> Result<FrameAnalysis, DofError> {
         let mut excluded: HashSet<(ContactKind, Feature, Feature)> = HashSet::new();
         let mut dropped = Vec::new();
-        let mut corrected = *observed;
-        let mut candidates = self.detect(observed, &excluded);
+        let mut corrected = *start;
+        let mut candidates = self.detect(start, &excluded);
         for _ in 0..ROUNDS {
             let correction = contact::correct(
                 &self.held,
                 &self.environment,
-                observed,
+                start,
                 &candidates,
                 &self.limits,
             );
@@ -121,6 +189,11 @@ impl Analyzer {
         let indices = indices_of(contacts)?;
         self.cache.insert(relation, indices);
         Ok(indices)
+    }
+
+    /// The contacts within the tolerance at `pose`, before any correction: a frame's evidence.
+    pub fn detect_within_tolerance(&self, pose: &Pose) -> ContactSet {
+        self.detect(pose, &HashSet::new())
     }
 
     fn detect(

@@ -1,8 +1,10 @@
 //! The real recording as a dense 360 Hz stream (each scene held for 300 frames with fresh
 //! 0.05 mm / 0.03° tracking noise on both parts, as a demonstrator pausing in front of a tracker
-//! records it), written as a scene TOML with one trajectory CSV per part: `apo compile` repairs
-//! the program that `apo check` rejects by merging the rejected states into their neighbours,
-//! says so, and writes a program that checks.
+//! records it), written as a scene TOML with one trajectory CSV per part and as an APO pose list
+//! (no times). Both compile to the paper's seven statements at the sparse recording's scenes: the
+//! scene after `apo compile` has repaired the two states `apo check` rejects (the peg at the
+//! slot's mouth, held for 300 frames each) by merging them into their neighbour; the pose list
+//! with no repair, since without times a snapshot held for many frames counts once.
 
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -12,6 +14,17 @@ use apo::synth::Gaussian;
 use clap::Parser;
 
 const HOLD: usize = 300;
+
+/// The sparse recording's program: each statement with the scene its target state starts in.
+const PAPERS_SEVEN: [(&str, usize); 7] = [
+    ("make_contact", 13),
+    ("slide", 20),
+    ("move", 20),
+    ("make_contact", 23),
+    ("slide_rot", 33),
+    ("move_precise", 33),
+    ("make_contact", 38),
+];
 const RATE: f64 = 360.0;
 
 fn recording() -> PathBuf {
@@ -28,11 +41,63 @@ fn noisy(pose: &Pose, random: &mut Gaussian, millimetres: f64, degrees: f64) -> 
     )
 }
 
-fn write_dense_scene(dir: &Path) -> PathBuf {
+/// The noisy world poses of the peg and the hole, frame by frame.
+fn dense_poses() -> Vec<(Pose, Pose)> {
     let demonstration = apo::observe::load(&recording()).expect("the real recording loads");
     let mut random = Gaussian::new(11);
+    let mut poses = Vec::new();
+    for scene in &demonstration.frames {
+        for _ in 0..HOLD {
+            let peg = noisy(&scene.held_world, &mut random, 0.05, 0.03);
+            let hole = noisy(&scene.environment_world, &mut random, 0.05, 0.03);
+            poses.push((peg, hole));
+        }
+    }
+    poses
+}
+
+fn models() -> PathBuf {
+    recording()
+        .parent()
+        .expect("folder")
+        .canonicalize()
+        .expect("models")
+}
+
+/// The same stream as an APO pose list: models, then per scene the peg (flag 2) and the hole
+/// (flag 0) as position and axis–angle.
+fn write_dense_pose_list(dir: &Path) -> PathBuf {
+    let poses = dense_poses();
+    let models = models();
+    let mut text = format!(
+        "No of Models: 2\n{}\n{}\n\nNo of Scenes: {}\n",
+        models.join("peg.step").display(),
+        models.join("hole.step").display(),
+        poses.len()
+    );
+    for (peg, hole) in &poses {
+        for (flag, pose) in [(2, peg), (0, hole)] {
+            let t = pose.translation.vector;
+            let (axis, angle) = pose
+                .rotation
+                .axis_angle()
+                .unwrap_or((na::Vector3::x_axis(), 0.0));
+            let _ = writeln!(
+                text,
+                "{flag} {:.6} {:.6} {:.6} {:.7} {:.7} {:.7} {angle:.7}",
+                t.x, t.y, t.z, axis.x, axis.y, axis.z
+            );
+        }
+        text.push('\n');
+    }
+    let path = dir.join("dense.pose.list");
+    std::fs::write(&path, text).expect("write");
+    path
+}
+
+fn write_dense_scene(dir: &Path) -> PathBuf {
     let header = "time,x,y,z,qx,qy,qz,qw\n";
-    let (mut peg, mut hole) = (String::from(header), String::from(header));
+    let (mut peg_csv, mut hole_csv) = (String::from(header), String::from(header));
     let row = |csv: &mut String, time: f64, pose: &Pose| {
         let (t, q) = (pose.translation.vector, pose.rotation.quaternion());
         let _ = writeln!(
@@ -41,30 +106,14 @@ fn write_dense_scene(dir: &Path) -> PathBuf {
             t.x, t.y, t.z, q.i, q.j, q.k, q.w
         );
     };
-    let mut frame = 0;
-    for scene in &demonstration.frames {
-        for _ in 0..HOLD {
-            let time = frame as f64 / RATE;
-            row(
-                &mut peg,
-                time,
-                &noisy(&scene.held_world, &mut random, 0.05, 0.03),
-            );
-            row(
-                &mut hole,
-                time,
-                &noisy(&scene.environment_world, &mut random, 0.05, 0.03),
-            );
-            frame += 1;
-        }
+    for (frame, (peg, hole)) in dense_poses().iter().enumerate() {
+        let time = frame as f64 / RATE;
+        row(&mut peg_csv, time, peg);
+        row(&mut hole_csv, time, hole);
     }
-    std::fs::write(dir.join("peg.csv"), peg).expect("write");
-    std::fs::write(dir.join("hole.csv"), hole).expect("write");
-    let models = recording()
-        .parent()
-        .expect("folder")
-        .canonicalize()
-        .expect("models");
+    std::fs::write(dir.join("peg.csv"), peg_csv).expect("write");
+    std::fs::write(dir.join("hole.csv"), hole_csv).expect("write");
+    let models = models();
     let scene = format!(
         "units = \"mm\"\nheld = \"peg\"\nenvironment = \"hole\"\n\n\
          [objects.peg]\nmodel = \"{peg}\"\ntrajectory = \"peg.csv\"\n\n\
@@ -77,18 +126,15 @@ fn write_dense_scene(dir: &Path) -> PathBuf {
     path
 }
 
-#[test]
-fn a_dense_stream_of_the_real_recording_compiles_after_repairs_and_checks() {
-    let dir = std::env::temp_dir().join(format!("apo-dense-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let scene = write_dense_scene(&dir);
+/// `apo compile` of `demo` in `dir`: its output and the report's statements with the scene
+/// (of the sparse recording) each starts in; the program is checked clean.
+fn compile(dir: &Path, demo: &Path) -> (apo::cli::Output, serde_json::Value, Vec<(String, usize)>) {
     let program = dir.join("program.skill");
     let report = dir.join("report.json");
     let args = [
         "apo".to_string(),
         "compile".into(),
-        scene.display().to_string(),
+        demo.display().to_string(),
         "-o".into(),
         program.display().to_string(),
         "--report".into(),
@@ -97,6 +143,52 @@ fn a_dense_stream_of_the_real_recording_compiles_after_repairs_and_checks() {
     let output =
         apo::cli::run(apo::cli::Cli::try_parse_from(args).expect("arguments")).expect("compiles");
     assert_eq!(output.status, 0, "{}", output.stderr);
+    let checked = apo::check::check_program(
+        &program,
+        &mut apo::check::AnalysisGeometry { tolerance: None },
+    )
+    .expect("program reads");
+    assert!(!checked.has_errors(), "{}", checked.render());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).expect("report")).expect("JSON");
+    let statements = json["transitions"]
+        .as_array()
+        .expect("transitions")
+        .iter()
+        .map(|t| {
+            let frame = t["frame"].as_u64().expect("frame") as usize;
+            (
+                t["statement"].as_str().expect("name").to_string(),
+                (frame - 1) / HOLD + 1,
+            )
+        })
+        .collect();
+    (output, json, statements)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("apo-dense-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// Statements and their scenes match, each scene within one of the expected.
+fn assert_statements(statements: &[(String, usize)], expected: &[(&str, usize)]) {
+    let names: Vec<&str> = statements.iter().map(|(s, _)| s.as_str()).collect();
+    let wanted: Vec<&str> = expected.iter().map(|(s, _)| *s).collect();
+    assert_eq!(names, wanted, "{statements:?}");
+    for ((_, scene), (_, want)) in statements.iter().zip(expected) {
+        assert!(scene.abs_diff(*want) <= 1, "{statements:?}");
+    }
+}
+
+#[test]
+fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements() {
+    let dir = scratch("scene");
+    let scene = write_dense_scene(&dir);
+    let (output, json, statements) = compile(&dir, &scene);
+    assert_statements(&statements, &PAPERS_SEVEN);
 
     // Scenes 31 and 32 (the peg at the slot's mouth, one side only) are states of their own at
     // 300 frames each, and `apo check` rejects their indices: both are merged, and said so.
@@ -117,58 +209,31 @@ fn a_dense_stream_of_the_real_recording_compiles_after_repairs_and_checks() {
     };
     assert_eq!(scene_of(repairs[0]), 31, "{repairs:?}");
     assert_eq!(scene_of(repairs[1]), 32, "{repairs:?}");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).expect("report")).expect("JSON");
-    let repaired = json["merged"]
-        .as_array()
-        .expect("merges")
-        .iter()
-        .filter(|m| {
-            m["reason"]
-                .as_str()
-                .is_some_and(|r| r.contains("to repair the program"))
-        })
-        .count();
-    assert_eq!(repaired, 2, "the report records the repairs");
-
-    // The written program checks clean on the scene's geometry.
-    let checked = apo::check::check_program(
-        &program,
-        &mut apo::check::AnalysisGeometry { tolerance: None },
-    )
-    .expect("program reads");
-    assert!(!checked.has_errors(), "{}", checked.render());
-
-    // The approach, the slide along the tower, the move past its edge and the landing on the
-    // slot's rim come at the scenes the sparse recording gives (13, 20, 20, 23 ± 1) ...
-    let statements: Vec<(String, usize)> = json["transitions"]
-        .as_array()
-        .expect("transitions")
-        .iter()
-        .map(|t| {
-            let frame = t["frame"].as_u64().expect("frame") as usize;
-            (
-                t["statement"].as_str().expect("name").to_string(),
-                (frame - 1) / HOLD + 1,
-            )
-        })
-        .collect();
-    let names: Vec<&str> = statements.iter().map(|(s, _)| s.as_str()).collect();
+    let merges = json["merged"].as_array().expect("merges");
+    let with = |text: &str| {
+        merges
+            .iter()
+            .filter(|m| m["reason"].as_str().is_some_and(|r| r.contains(text)))
+            .count()
+    };
     assert_eq!(
-        &names[..4],
-        ["make_contact", "slide", "move", "make_contact"]
+        with("to repair the program"),
+        2,
+        "the report records the repairs"
     );
-    for ((_, scene), expected) in statements.iter().zip([13, 20, 20, 23]) {
-        assert!(scene.abs_diff(expected) <= 1, "{statements:?}");
-    }
-    // ... and it ends seated by a make_contact at scene 37 or 38. (The turn upright is not yet
-    // the paper's slide_rot at scene 33: scene 30 reads as a singular state of its own.)
-    assert_eq!(
-        statements.last().map(|(s, _)| s.as_str()),
-        Some("make_contact")
-    );
-    assert!(statements
-        .last()
-        .is_some_and(|(_, scene)| scene.abs_diff(38) <= 1));
+    // Scene 30 (the turning peg, a singular contact appearing in some of its frames) is
+    // explained by the contacts of its neighbours, and the report says so.
+    assert!(with("analysed onto the contacts of a neighbouring state") >= 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_same_dense_stream_as_a_pose_list_compiles_to_the_same_seven_statements() {
+    let dir = scratch("list");
+    let list = write_dense_pose_list(&dir);
+    let (output, _, statements) = compile(&dir, &list);
+    // Without times, a snapshot held for 300 frames counts once towards persistence.
+    assert!(!output.stdout.contains("repair:"), "{}", output.stdout);
+    assert_statements(&statements, &PAPERS_SEVEN);
     let _ = std::fs::remove_dir_all(&dir);
 }

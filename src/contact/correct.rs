@@ -73,6 +73,22 @@ pub fn correct(
     }
 }
 
+/// `pose` moved so that every pair of `pairs` holds exactly, within the limits; `None` when no
+/// pose that near makes them hold together. The pairs need not be within the tolerance at `pose`:
+/// this is how a frame is tried against the contact relation of its neighbours.
+pub fn correct_onto(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    pose: &Pose,
+    pairs: &[Pair],
+    limits: &CorrectionLimits,
+) -> Option<Pose> {
+    match solve(held, env, pose, pairs, limits) {
+        Solve::Converged(corrected) => Some(corrected),
+        Solve::Failed(_) => None,
+    }
+}
+
 /// How many of the worst contacts are tried out when a set cannot hold together.
 const SUSPECTS: usize = 6;
 

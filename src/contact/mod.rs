@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::dof::PointContact;
 use crate::geom::{na, Point, Vector};
 
-pub use correct::{correct, Correction, CorrectionLimits};
+pub use correct::{correct, correct_onto, Correction, CorrectionLimits};
 pub use detect::detect;
 pub use features::PlacedHeld;
 

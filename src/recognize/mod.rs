@@ -16,6 +16,7 @@
 mod classify;
 mod cone;
 mod emit;
+mod explain;
 mod parameters;
 mod segment;
 mod settings;
@@ -227,7 +228,7 @@ pub fn recognize_absorbing(
     let rotation_length = settings
         .rotation_length
         .unwrap_or_else(|| half_diagonal(&held));
-    let runs = builder.finish();
+    let (runs, builder) = builder.split();
 
     let duration = match (
         frames.first().and_then(|f| f.time),
@@ -236,7 +237,18 @@ pub fn recognize_absorbing(
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
-    let persistence = settings.persistence(frames.len(), duration);
+    let persistence = segment::Persistence {
+        threshold: settings.persistence(frames.len(), duration),
+        counted: (duration.is_none() && settings.min_state_frames.is_none())
+            .then(|| {
+                distinct_poses(
+                    frames,
+                    analyzer.settings().tolerance * DISTINCT_POSE,
+                    rotation_length,
+                )
+            })
+            .flatten(),
+    };
     let geometry = Geometry {
         held: &held,
         environment: &environment,
@@ -245,22 +257,44 @@ pub fn recognize_absorbing(
     };
     let mut equivalence = Equivalence::new(geometry);
     let number = |index: usize| frames[index].number;
+    let (segments, _) = segment::segment(&runs, &mut equivalence, &persistence, &[], number);
+    let evidence = explain::Evidence {
+        frames,
+        rotation_length,
+    };
+    let (runs, explained, relation_pairs) =
+        explain::explain(runs, &segments, builder, analyzer, &evidence)
+            .map_err(|(index, error)| dof_error(frames[index].number)(error))?;
     let absorbed: Vec<usize> = absorbed
         .iter()
         .filter_map(|&n| frames.iter().position(|f| f.number == n))
         .collect();
-    let (segments, merged) =
-        segment::segment(&runs, &mut equivalence, persistence, &absorbed, number);
+    let (segments, mut merged) =
+        segment::segment(&runs, &mut equivalence, &persistence, &absorbed, number);
+    merged.extend(explained);
+    merged.sort_by_key(|m| m.frames);
     let dropped = dropped_contacts(&runs, number);
 
     let mut states: Vec<State> = Vec::new();
     let mut steps: Vec<Step> = Vec::new();
     for (k, seg) in segments.iter().enumerate() {
-        let middle = segment::representative(&runs, seg);
+        let (run, middle) = segment::representative(&runs, seg);
         let frame = &frames[middle];
-        let analysis = analyzer
-            .analyze(&frame.held_in_environment)
-            .map_err(dof_error(frame.number))?;
+        let onto = run
+            .and_then(|r| runs[r].explained_by)
+            .and_then(|relation| relation_pairs.get(&relation));
+        let explained = match onto {
+            Some(pairs) => analyzer
+                .analyze_onto(&frame.held_in_environment, pairs)
+                .map_err(dof_error(frame.number))?,
+            None => None,
+        };
+        let analysis = match explained {
+            Some(analysis) => analysis,
+            None => analyzer
+                .analyze(&frame.held_in_environment)
+                .map_err(dof_error(frame.number))?,
+        };
         states.push(State {
             id: states.len(),
             frames: Some([number(seg.first), number(seg.last)]),
@@ -385,6 +419,50 @@ pub fn recognize_absorbing(
         dropped,
         starts_at_approach,
     })
+}
+
+/// Without frame times, in a stream whose typical step is below this many tolerances (a dense
+/// stream, not a list of snapshots), a frame counts towards a state's persistence only when its
+/// pose moved by more than that from the last counted frame: a snapshot held in front of the
+/// tracker for many frames, which differ by fresh noise only, counts once.
+const DISTINCT_POSE: f64 = 0.5;
+
+/// Prefix sums of the frames that count (see [`DISTINCT_POSE`]), or `None` when the frames are
+/// sparse snapshots (their median step is above `threshold`) and every frame counts. A step is
+/// the translation plus the displacement the rotation causes at `rotation_length`.
+fn distinct_poses(
+    frames: &[crate::observe::Frame],
+    threshold: f64,
+    rotation_length: f64,
+) -> Option<Vec<usize>> {
+    let step = |a: &Pose, b: &Pose| {
+        (a.translation.vector - b.translation.vector).norm()
+            + a.rotation.angle_to(&b.rotation) * rotation_length
+    };
+    let mut steps: Vec<f64> = frames
+        .windows(2)
+        .map(|w| step(&w[0].held_in_environment, &w[1].held_in_environment))
+        .collect();
+    if steps.is_empty() {
+        return None;
+    }
+    let middle = steps.len() / 2;
+    let (_, median, _) = steps.select_nth_unstable_by(middle, f64::total_cmp);
+    if *median > threshold {
+        return None;
+    }
+    let mut prefix = Vec::with_capacity(frames.len() + 1);
+    prefix.push(0);
+    let mut last: Option<&Pose> = None;
+    for frame in frames {
+        let pose = &frame.held_in_environment;
+        let moved = last.is_none_or(|last| step(pose, last) > threshold);
+        if moved {
+            last = Some(pose);
+        }
+        prefix.push(prefix[prefix.len() - 1] + usize::from(moved));
+    }
+    Some(prefix)
 }
 
 /// The dropped-contact records of all runs, with frame numbers.

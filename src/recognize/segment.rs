@@ -6,7 +6,9 @@
 //!    pose (see `cone`) — are joined into one *segment*. The comparison runs only where the
 //!    relation changes and is cached per pair of relations.
 //! 3. Persistence: a segment whose own frames (those of its member runs, not flickers merged into
-//!    it) are fewer than the persistence is a flicker. The shortest one is merged first (ties: the earliest): into both neighbours when they are the same
+//!    it) are fewer than the persistence is a flicker; without frame times only frames that moved
+//!    from the last counted one are counted ([`Persistence`]), so that a snapshot held for many
+//!    frames counts once. The shortest one is merged first (ties: the earliest): into both neighbours when they are the same
 //!    state (a flicker inside a run), else into the preceding segment (the following one for the
 //!    first), so that the next state starts at its first persistent frame. Every merge is
 //!    recorded with its frames and the reason.
@@ -33,6 +35,9 @@ pub(crate) struct Run {
     pub last: usize,
     pub first_analysis: FrameAnalysis,
     pub last_analysis: FrameAnalysis,
+    /// The neighbouring relation whose contacts explain the run's frames (`explain`), when its
+    /// frames were analysed onto it rather than on their own.
+    pub explained_by: Option<usize>,
     /// The contacts within the tolerance that the frames' analyses did not keep.
     pub dropped: Vec<Dropped>,
 }
@@ -54,10 +59,24 @@ pub(crate) struct RunBuilder {
 }
 
 impl RunBuilder {
-    pub(crate) fn push(&mut self, index: usize, analysis: FrameAnalysis) {
-        let relation = analysis.contacts.relation();
+    /// The number of a relation, the same for the same relation throughout.
+    pub(crate) fn intern(&mut self, relation: ContactRelation) -> usize {
         let next_id = self.relations.len();
-        let id = *self.relations.entry(relation).or_insert(next_id);
+        *self.relations.entry(relation).or_insert(next_id)
+    }
+
+    pub(crate) fn push(&mut self, index: usize, analysis: FrameAnalysis) {
+        self.push_explained(index, analysis, None);
+    }
+
+    /// [`Self::push`] of a frame analysed onto the relation `explained_by`.
+    pub(crate) fn push_explained(
+        &mut self,
+        index: usize,
+        analysis: FrameAnalysis,
+        explained_by: Option<usize>,
+    ) {
+        let id = self.intern(analysis.contacts.relation());
         let dropped = (!analysis.dropped.is_empty()).then(|| Dropped {
             first: index,
             last: index,
@@ -66,6 +85,7 @@ impl RunBuilder {
         match self.runs.last_mut() {
             Some(run) if run.relation == id => {
                 run.last = index;
+                run.explained_by = run.explained_by.or(explained_by);
                 self.previous = Some((index, analysis));
             }
             _ => {
@@ -76,19 +96,30 @@ impl RunBuilder {
                     last: index,
                     first_analysis: analysis.clone(),
                     last_analysis: analysis.clone(),
+                    explained_by,
                     dropped: Vec::new(),
                 });
                 self.previous = Some((index, analysis));
             }
         }
-        // Consecutive frames that dropped the same pairs make one record.
         if let (Some(run), Some(dropped)) = (self.runs.last_mut(), dropped) {
-            match run.dropped.last_mut() {
-                Some(last) if last.last + 1 == index && last.pairs == dropped.pairs => {
-                    last.last = index;
+            push_dropped(&mut run.dropped, dropped);
+        }
+    }
+
+    /// A run kept whole, joined to the last one when they share a relation.
+    pub(crate) fn push_run(&mut self, run: Run) {
+        self.close();
+        match self.runs.last_mut() {
+            Some(last) if last.relation == run.relation => {
+                last.last = run.last;
+                last.last_analysis = run.last_analysis;
+                last.explained_by = last.explained_by.or(run.explained_by);
+                for dropped in run.dropped {
+                    push_dropped(&mut last.dropped, dropped);
                 }
-                _ => run.dropped.push(dropped),
             }
+            _ => self.runs.push(run),
         }
     }
 
@@ -104,6 +135,50 @@ impl RunBuilder {
     pub(crate) fn finish(mut self) -> Vec<Run> {
         self.close();
         self.runs
+    }
+
+    /// The runs so far and a builder that keeps numbering relations as this one did.
+    pub(crate) fn split(mut self) -> (Vec<Run>, RunBuilder) {
+        self.close();
+        let runs = std::mem::take(&mut self.runs);
+        (runs, self)
+    }
+}
+
+/// Consecutive frames that dropped the same pairs make one record.
+fn push_dropped(records: &mut Vec<Dropped>, dropped: Dropped) {
+    match records.last_mut() {
+        Some(last) if last.last + 1 == dropped.first && last.pairs == dropped.pairs => {
+            last.last = dropped.last;
+        }
+        _ => records.push(dropped),
+    }
+}
+
+/// How long a segment must last to be a state of its own.
+pub(crate) struct Persistence {
+    /// The shortest state, in counted frames.
+    pub threshold: usize,
+    /// Without frame times: how many of the frames before each index are counted (a prefix
+    /// sum; a frame is counted when it moved from the last counted one). `None`: every frame.
+    pub counted: Option<Vec<usize>>,
+}
+
+impl Persistence {
+    /// How many frames of `first..=last` count.
+    fn length(&self, first: usize, last: usize) -> usize {
+        match &self.counted {
+            Some(prefix) => prefix[last + 1] - prefix[first],
+            None => last - first + 1,
+        }
+    }
+
+    fn unit(&self) -> &'static str {
+        if self.counted.is_some() {
+            "distinct poses"
+        } else {
+            "frames"
+        }
     }
 }
 
@@ -177,7 +252,7 @@ impl<'g> Equivalence<'g> {
 pub(crate) fn segment(
     runs: &[Run],
     equivalence: &mut Equivalence,
-    persistence: usize,
+    persistence: &Persistence,
     absorbed: &[usize],
     number: impl Fn(usize) -> usize,
 ) -> (Vec<Segment>, Vec<Merge>) {
@@ -191,13 +266,13 @@ pub(crate) fn segment(
             Some(s) if joins => {
                 s.last = run.last;
                 s.members.push(i);
-                s.own += run.last - run.first + 1;
+                s.own += persistence.length(run.first, run.last);
             }
             _ => segments.push(Segment {
                 first: run.first,
                 last: run.last,
                 members: vec![i],
-                own: run.last - run.first + 1,
+                own: persistence.length(run.first, run.last),
             }),
         }
     }
@@ -205,12 +280,13 @@ pub(crate) fn segment(
     let mut merged = Vec::new();
     while segments.len() > 1 {
         let Some(i) = (0..segments.len())
-            .filter(|&i| segments[i].own < persistence)
+            .filter(|&i| segments[i].own < persistence.threshold)
             .min_by_key(|&i| (segments[i].own, i))
         else {
             break;
         };
         let flicker = segments[i].clone();
+        let (threshold, unit) = (persistence.threshold, persistence.unit());
         let frames = [number(flicker.first), number(flicker.last)];
         let count = flicker.len();
         let plural = if count == 1 { "" } else { "s" };
@@ -227,21 +303,21 @@ pub(crate) fn segment(
             before.own += next.own;
             format!(
                 "{count} frame{plural} of another contact relation inside one contact state \
-                 (shorter than the persistence of {persistence} frames): a flicker"
+                 (shorter than the persistence of {threshold} {unit}): a flicker"
             )
         } else if i > 0 {
             segments.remove(i);
             segments[i - 1].last = flicker.last;
             format!(
                 "{count} frame{plural} of another contact relation, shorter than the persistence \
-                 of {persistence} frames: merged into the preceding state"
+                 of {threshold} {unit}: merged into the preceding state"
             )
         } else {
             segments.remove(0);
             segments[0].first = flicker.first;
             format!(
                 "{count} frame{plural} of another contact relation, shorter than the persistence \
-                 of {persistence} frames: merged into the following state"
+                 of {threshold} {unit}: merged into the following state"
             )
         };
         merged.push(Merge { frames, reason });
@@ -275,13 +351,13 @@ pub(crate) fn segment(
     (segments, merged)
 }
 
-/// The member frame (index) nearest the middle of a segment's frame range.
-pub(crate) fn representative(runs: &[Run], segment: &Segment) -> usize {
+/// The member frame (index) nearest the middle of a segment's frame range, with its run.
+pub(crate) fn representative(runs: &[Run], segment: &Segment) -> (Option<usize>, usize) {
     let middle = (segment.first + segment.last) / 2;
     segment
         .members
         .iter()
-        .map(|&m| middle.clamp(runs[m].first, runs[m].last))
-        .min_by_key(|&f| f.abs_diff(middle))
-        .unwrap_or(segment.first)
+        .map(|&m| (Some(m), middle.clamp(runs[m].first, runs[m].last)))
+        .min_by_key(|&(_, f)| f.abs_diff(middle))
+        .unwrap_or((None, segment.first))
 }
