@@ -10,7 +10,8 @@ use super::Output;
 use crate::analysis::{Scene, ToleranceChoice};
 use crate::check::{check_program, AnalysisGeometry};
 use crate::recognize::{
-    program, recognize_absorbing, ProgramContext, Recognition, RecognizerSettings,
+    analyse_frames, program, recognize_analysed, AnalysedFrames, ProgramContext, Recognition,
+    RecognizerSettings,
 };
 
 /// Streams at least this long get a progress bar (when stderr is a terminal).
@@ -23,20 +24,23 @@ const REPAIRS: usize = 3;
 fn recognise(
     demo: &Path,
     tolerance: Option<f64>,
-) -> miette::Result<(Scene, RecognizerSettings, ToleranceChoice, Recognition)> {
+) -> miette::Result<(
+    Scene,
+    RecognizerSettings,
+    ToleranceChoice,
+    AnalysedFrames,
+    Recognition,
+)> {
     let (mut scene, choice) = Scene::load_estimating(demo, tolerance)?;
     let settings =
         RecognizerSettings::from_table(&scene.demonstration.compile, &scene.demonstration.source)?;
-    let recognition = recognise_absorbing(&mut scene, &settings, &[])?;
-    Ok((scene, settings, choice, recognition))
+    let analysed = analyse(&mut scene)?;
+    let recognition = recognize_analysed(&mut scene, analysed.clone(), &settings, &[])?;
+    Ok((scene, settings, choice, analysed, recognition))
 }
 
-/// Recognition with a progress bar for long streams (when stderr is a terminal).
-fn recognise_absorbing(
-    scene: &mut Scene,
-    settings: &RecognizerSettings,
-    absorbed: &[usize],
-) -> miette::Result<Recognition> {
+/// Every frame analysed, with a progress bar for long streams (when stderr is a terminal).
+fn analyse(scene: &mut Scene) -> miette::Result<AnalysedFrames> {
     let frames = scene.demonstration.frames.len();
     let bar = (frames >= LONG_INPUT && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(frames as u64);
@@ -48,7 +52,7 @@ fn recognise_absorbing(
         );
         bar
     });
-    let recognition = recognize_absorbing(scene, settings, absorbed, &mut |done, _| {
+    let analysed = analyse_frames(scene, &mut |done, _| {
         if let Some(bar) = &bar {
             bar.set_position(done as u64);
         }
@@ -56,7 +60,7 @@ fn recognise_absorbing(
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    Ok(recognition?)
+    Ok(analysed?)
 }
 
 /// The state (its number in the recognition) that the first error of `report` is about: the
@@ -125,7 +129,7 @@ pub fn compile(
     report: Option<&Path>,
     tolerance: Option<f64>,
 ) -> miette::Result<Output> {
-    let (mut scene, settings, choice, mut recognition) = recognise(demo, tolerance)?;
+    let (mut scene, settings, choice, analysed, mut recognition) = recognise(demo, tolerance)?;
     let tolerance = choice.value;
     let warning = tolerance_warning(&choice, scene.demonstration.units.symbol());
     let units = scene.demonstration.units;
@@ -190,7 +194,9 @@ pub fn compile(
                     "repair: merged s{id} (frames {first}-{last}) into its neighbour: {reason}\n"
                 ));
                 absorbed.push(first);
-                recognition = recognise_absorbing(&mut scene, &settings, &absorbed)?;
+                // The frames' analyses stand; only the segmentation changes.
+                recognition =
+                    recognize_analysed(&mut scene, analysed.clone(), &settings, &absorbed)?;
             }
             _ => {
                 let _ = std::fs::remove_file(&staged);
@@ -253,7 +259,7 @@ pub fn compile(
 }
 
 pub fn plot(demo: &Path, output: &Path, tolerance: Option<f64>) -> miette::Result<Output> {
-    let (scene, _, choice, recognition) = recognise(demo, tolerance)?;
+    let (scene, _, choice, _, recognition) = recognise(demo, tolerance)?;
     let unit = scene.demonstration.units.symbol();
     let title = format!(
         "DOF timeline of {} ({} in {})",

@@ -185,6 +185,48 @@ pub fn recognize_with_progress(
     recognize_absorbing(scene, settings, &[], progress)
 }
 
+/// Every frame of a demonstration analysed on its own, grouped into runs of one relation: the
+/// expensive part of recognition, kept so that a repair can segment again without it.
+#[derive(Clone)]
+pub struct AnalysedFrames {
+    runs: Vec<segment::Run>,
+    builder: RunBuilder,
+}
+
+/// Analyses every frame of `scene`, calling `progress(done, total)` as it goes.
+pub fn analyse_frames(
+    scene: &mut Scene,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<AnalysedFrames, RecognizeError> {
+    let Scene {
+        demonstration,
+        analyzer,
+    } = scene;
+    let frames = &demonstration.frames;
+    if frames.is_empty() {
+        return Err(RecognizeError::NoFrames {
+            source_file: demonstration.source.clone(),
+        });
+    }
+    let mut builder = RunBuilder::default();
+    for (index, frame) in frames.iter().enumerate() {
+        let analysis = analyzer
+            .analyze(&frame.held_in_environment)
+            .map_err(|source| RecognizeError::Dof {
+                frame: frame.number,
+                source_file: demonstration.source.clone(),
+                source,
+            })?;
+        builder.push(index, analysis);
+        if index % 1024 == 0 {
+            progress(index, frames.len());
+        }
+    }
+    progress(frames.len(), frames.len());
+    let (runs, builder) = builder.split();
+    Ok(AnalysedFrames { runs, builder })
+}
+
 /// [`recognize_with_progress`] with the states that hold the frames numbered in `absorbed`
 /// merged into their preceding state (the following one for the first): how `apo compile`
 /// repairs a program that `apo check` rejects for one of its states.
@@ -193,6 +235,17 @@ pub fn recognize_absorbing(
     settings: &RecognizerSettings,
     absorbed: &[usize],
     progress: &mut dyn FnMut(usize, usize),
+) -> Result<Recognition, RecognizeError> {
+    let analysed = analyse_frames(scene, progress)?;
+    recognize_analysed(scene, analysed, settings, absorbed)
+}
+
+/// Recognition from frames already analysed (by [`analyse_frames`] on the same scene).
+pub fn recognize_analysed(
+    scene: &mut Scene,
+    analysed: AnalysedFrames,
+    settings: &RecognizerSettings,
+    absorbed: &[usize],
 ) -> Result<Recognition, RecognizeError> {
     let Scene {
         demonstration,
@@ -208,27 +261,12 @@ pub fn recognize_absorbing(
             source,
         }
     };
-    if frames.is_empty() {
-        return Err(RecognizeError::NoFrames { source_file });
-    }
-
-    let mut builder = RunBuilder::default();
-    for (index, frame) in frames.iter().enumerate() {
-        let analysis = analyzer
-            .analyze(&frame.held_in_environment)
-            .map_err(dof_error(frame.number))?;
-        builder.push(index, analysis);
-        if index % 1024 == 0 {
-            progress(index, frames.len());
-        }
-    }
-    progress(frames.len(), frames.len());
+    let AnalysedFrames { runs, builder } = analysed;
     let held = analyzer.held().clone();
     let environment = analyzer.environment().clone();
     let rotation_length = settings
         .rotation_length
         .unwrap_or_else(|| half_diagonal(&held));
-    let (runs, builder) = builder.split();
 
     let duration = match (
         frames.first().and_then(|f| f.time),

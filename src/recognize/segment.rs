@@ -51,7 +51,7 @@ pub(crate) struct Dropped {
 }
 
 /// Builds runs from analysed frames streamed in order.
-#[derive(Default)]
+#[derive(Default, Clone)]
 pub(crate) struct RunBuilder {
     relations: HashMap<ContactRelation, usize>,
     runs: Vec<Run>,
