@@ -72,7 +72,7 @@ fn badness(
 }
 
 /// What the pass needs of the recording and its analysis.
-pub(crate) struct Evidence<'a> {
+pub(crate) struct Recording<'a> {
     pub frames: &'a [Frame],
     pub rotation_length: f64,
 }
@@ -85,7 +85,7 @@ pub(crate) fn explain(
     segments: &[Segment],
     mut builder: RunBuilder,
     analyzer: &mut Analyzer,
-    evidence: &Evidence,
+    recording: &Recording,
 ) -> Result<Explained, (usize, DofError)> {
     let tolerance = analyzer.settings().tolerance;
     let mut pairs: HashMap<usize, Vec<Pair>> = HashMap::new();
@@ -106,7 +106,7 @@ pub(crate) fn explain(
     if segments.len() < 2 {
         return Ok((runs, Vec::new(), pairs));
     }
-    let pose = |index: usize| -> &Pose { &evidence.frames[index].held_in_environment };
+    let pose = |index: usize| -> &Pose { &recording.frames[index].held_in_environment };
     let observed_contacts = |analyzer: &Analyzer, index: usize| -> Vec<(Pair, f64)> {
         analyzer
             .detect_within_tolerance(pose(index))
@@ -136,7 +136,7 @@ pub(crate) fn explain(
             .map(|&index| observed_contacts(analyzer, index))
             .collect();
         let score = |a: &FrameAnalysis, k: usize| {
-            badness(a, &observed[k], evidence.rotation_length, tolerance)
+            badness(a, &observed[k], recording.rotation_length, tolerance)
         };
         let mut own = 0.0;
         let mut ambiguous = false;
@@ -222,8 +222,8 @@ pub(crate) fn explain(
         let choice = &candidates[k][chosen[k]];
         records.push(Merge {
             frames: [
-                evidence.frames[segment.first].number,
-                evidence.frames[segment.last].number,
+                recording.frames[segment.first].number,
+                recording.frames[segment.last].number,
             ],
             reason: format!(
                 "{count} frame{plural} analysed onto the contacts of a neighbouring state: they \

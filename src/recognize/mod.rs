@@ -296,12 +296,12 @@ pub fn recognize_analysed(
     let mut equivalence = Equivalence::new(geometry);
     let number = |index: usize| frames[index].number;
     let (segments, _) = segment::segment(&runs, &mut equivalence, &persistence, &[], number);
-    let evidence = explain::Evidence {
+    let recording = explain::Recording {
         frames,
         rotation_length,
     };
     let (runs, explained, relation_pairs) =
-        explain::explain(runs, &segments, builder, analyzer, &evidence)
+        explain::explain(runs, &segments, builder, analyzer, &recording)
             .map_err(|(index, error)| dof_error(frames[index].number)(error))?;
     let absorbed: Vec<usize> = absorbed
         .iter()
