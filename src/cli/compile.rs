@@ -327,3 +327,34 @@ fn normalise(path: &Path) -> PathBuf {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lang::ast::Span;
+    use crate::lang::diagnostic::Label;
+    use crate::lang::{Problem, Report};
+
+    fn report_at(start: usize) -> Report {
+        let mut problem = Problem::error("apo::check::indices", "wrong indices");
+        problem.labels.push(Label {
+            span: Span {
+                start,
+                end: start + 1,
+            },
+            text: String::new(),
+            primary: true,
+        });
+        problem.into()
+    }
+
+    #[test]
+    fn the_rejected_state_is_the_one_declared_or_reached_on_the_errors_line() {
+        let text = "state s3 = pose [0, 0, 0] mm expect t(3,0,0) r(3,0,0)\n\
+                    task t from s3 {\n  make_contact dir [0, 0, -1] -> s4\n}\n";
+        assert_eq!(rejected_state(text, &report_at(20)), Some(3));
+        let statement = text.find("make_contact").expect("statement");
+        assert_eq!(rejected_state(text, &report_at(statement + 3)), Some(4));
+        assert_eq!(rejected_state(text, &Report { problems: vec![] }), None);
+    }
+}

@@ -635,3 +635,53 @@ impl Recognition {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::na;
+    use crate::observe::Frame;
+
+    fn frames(poses: &[Pose]) -> Vec<Frame> {
+        poses
+            .iter()
+            .enumerate()
+            .map(|(i, pose)| Frame {
+                number: i + 1,
+                time: None,
+                held_world: *pose,
+                environment_world: Pose::identity(),
+                held_in_environment: *pose,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_snapshot_held_for_many_noisy_frames_counts_once_in_a_dense_stream() {
+        // Two snapshots 10 mm apart, each held for 50 frames with 0.05 mm of jitter.
+        let poses: Vec<Pose> = (0..100)
+            .map(|i| {
+                let jitter = 0.05 * ((i * 7919 % 13) as f64 / 13.0 - 0.5);
+                let x = if i < 50 { 0.0 } else { 10.0 };
+                Pose::translation(x + jitter, jitter, 0.0)
+            })
+            .collect();
+        let counted = distinct_poses(&frames(&poses), 0.5, 50.0).expect("a dense stream");
+        assert_eq!(counted.len(), 101);
+        assert_eq!(counted[50], 1, "the first snapshot counts once");
+        assert_eq!(counted[100], 2, "the second once more");
+    }
+
+    #[test]
+    fn sparse_snapshots_all_count() {
+        let poses: Vec<Pose> = (0..6)
+            .map(|i| {
+                Pose::from_parts(
+                    na::Translation3::new(3.0 * i as f64, 0.0, 0.0),
+                    na::UnitQuaternion::identity(),
+                )
+            })
+            .collect();
+        assert_eq!(distinct_poses(&frames(&poses), 0.5, 50.0), None);
+    }
+}
