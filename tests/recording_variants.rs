@@ -1,4 +1,8 @@
-//! The real recording as a dense 360 Hz stream (each scene held for 300 frames with fresh
+//! Variants of the real recording. Moved rigidly (both parts by one transform), it compiles to
+//! the same program, which runs to the seated state. With 0.3 mm / 0.15° more noise on the peg it
+//! compiles to the paper's seven statements.
+//!
+//! As a dense 360 Hz stream (each scene held for 300 frames with fresh
 //! 0.05 mm / 0.03° tracking noise on both parts, as a demonstrator pausing in front of a tracker
 //! records it), written as a scene TOML with one trajectory CSV per part and as an APO pose list
 //! (no times). Both compile to the paper's seven statements at the sparse recording's scenes: the
@@ -64,10 +68,14 @@ fn models() -> PathBuf {
         .expect("models")
 }
 
-/// The same stream as an APO pose list: models, then per scene the peg (flag 2) and the hole
-/// (flag 0) as position and axis–angle.
+/// The same stream as an APO pose list.
 fn write_dense_pose_list(dir: &Path) -> PathBuf {
-    let poses = dense_poses();
+    write_pose_list(&dir.join("dense.pose.list"), &dense_poses())
+}
+
+/// An APO pose list at `path`: models, then per scene the peg (flag 2) and the hole (flag 0) as
+/// position and axis–angle.
+fn write_pose_list(path: &Path, poses: &[(Pose, Pose)]) -> PathBuf {
     let models = models();
     let mut text = format!(
         "No of Models: 2\n{}\n{}\n\nNo of Scenes: {}\n",
@@ -75,7 +83,7 @@ fn write_dense_pose_list(dir: &Path) -> PathBuf {
         models.join("hole.step").display(),
         poses.len()
     );
-    for (peg, hole) in &poses {
+    for (peg, hole) in poses {
         for (flag, pose) in [(2, peg), (0, hole)] {
             let t = pose.translation.vector;
             let (axis, angle) = pose
@@ -90,9 +98,18 @@ fn write_dense_pose_list(dir: &Path) -> PathBuf {
         }
         text.push('\n');
     }
-    let path = dir.join("dense.pose.list");
-    std::fs::write(&path, text).expect("write");
-    path
+    std::fs::write(path, text).expect("write");
+    path.to_path_buf()
+}
+
+/// The sparse recording's world poses of the peg and the hole, scene by scene.
+fn sparse_poses() -> Vec<(Pose, Pose)> {
+    let demonstration = apo::observe::load(&recording()).expect("the real recording loads");
+    demonstration
+        .frames
+        .iter()
+        .map(|f| (f.held_world, f.environment_world))
+        .collect()
 }
 
 fn write_dense_scene(dir: &Path) -> PathBuf {
@@ -128,7 +145,11 @@ fn write_dense_scene(dir: &Path) -> PathBuf {
 
 /// `apo compile` of `demo` in `dir`: its output and the report's statements with the scene
 /// (of the sparse recording) each starts in; the program is checked clean.
-fn compile(dir: &Path, demo: &Path) -> (apo::cli::Output, serde_json::Value, Vec<(String, usize)>) {
+fn compile(
+    dir: &Path,
+    demo: &Path,
+    frames_per_scene: usize,
+) -> (apo::cli::Output, serde_json::Value, Vec<(String, usize)>) {
     let program = dir.join("program.skill");
     let report = dir.join("report.json");
     let args = [
@@ -159,7 +180,7 @@ fn compile(dir: &Path, demo: &Path) -> (apo::cli::Output, serde_json::Value, Vec
             let frame = t["frame"].as_u64().expect("frame") as usize;
             (
                 t["statement"].as_str().expect("name").to_string(),
-                (frame - 1) / HOLD + 1,
+                (frame - 1) / frames_per_scene + 1,
             )
         })
         .collect();
@@ -187,7 +208,7 @@ fn assert_statements(statements: &[(String, usize)], expected: &[(&str, usize)])
 fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements() {
     let dir = scratch("scene");
     let scene = write_dense_scene(&dir);
-    let (output, json, statements) = compile(&dir, &scene);
+    let (output, json, statements) = compile(&dir, &scene, HOLD);
     assert_statements(&statements, &PAPERS_SEVEN);
 
     // Scenes 31 and 32 (the peg at the slot's mouth, one side only) are states of their own at
@@ -231,9 +252,61 @@ fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements(
 fn the_same_dense_stream_as_a_pose_list_compiles_to_the_same_seven_statements() {
     let dir = scratch("list");
     let list = write_dense_pose_list(&dir);
-    let (output, _, statements) = compile(&dir, &list);
+    let (output, _, statements) = compile(&dir, &list, HOLD);
     // Without times, a snapshot held for 300 frames counts once towards persistence.
     assert!(!output.stdout.contains("repair:"), "{}", output.stdout);
     assert_statements(&statements, &PAPERS_SEVEN);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs `program` on the simulator: whether it succeeded, and what it printed.
+fn run(program: &Path) -> (bool, String) {
+    let args = [
+        "apo".to_string(),
+        "run".into(),
+        program.display().to_string(),
+    ];
+    let output =
+        apo::cli::run(apo::cli::Cli::try_parse_from(args).expect("arguments")).expect("runs");
+    (output.status == 0, output.stdout + &output.stderr)
+}
+
+#[test]
+fn the_real_recording_moved_rigidly_compiles_to_the_same_program_and_runs() {
+    let mut random = Gaussian::new(5);
+    for k in 0..3 {
+        let dir = scratch(&format!("rigid-{k}"));
+        let axis = na::Unit::try_new(random.vector(1.0), 1e-12).unwrap_or(na::Vector3::z_axis());
+        let moved = Pose::from_parts(
+            na::Translation3::from(random.vector(500.0)),
+            na::UnitQuaternion::from_axis_angle(&axis, random.next() * 2.0),
+        );
+        let poses: Vec<(Pose, Pose)> = sparse_poses()
+            .iter()
+            .map(|(peg, hole)| (moved * peg, moved * hole))
+            .collect();
+        let list = write_pose_list(&dir.join("moved.pose.list"), &poses);
+        let (_, _, statements) = compile(&dir, &list, 1);
+        assert_statements(&statements, &PAPERS_SEVEN);
+        let (success, printed) = run(&dir.join("program.skill"));
+        assert!(success, "{printed}");
+        assert!(!printed.contains("recovered"), "{printed}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn the_real_recording_with_more_noise_compiles_to_the_papers_seven_statements() {
+    for seed in 1..=5 {
+        let dir = scratch(&format!("noisier-{seed}"));
+        let mut random = Gaussian::new(100 + seed);
+        let poses: Vec<(Pose, Pose)> = sparse_poses()
+            .iter()
+            .map(|(peg, hole)| (noisy(peg, &mut random, 0.3, 0.15), *hole))
+            .collect();
+        let list = write_pose_list(&dir.join("noisier.pose.list"), &poses);
+        let (_, _, statements) = compile(&dir, &list, 1);
+        assert_statements(&statements, &PAPERS_SEVEN);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
