@@ -63,13 +63,17 @@ fn analyse(scene: &mut Scene) -> miette::Result<AnalysedFrames> {
     Ok(analysed?)
 }
 
+fn first_error(report: &crate::lang::Report) -> Option<&crate::lang::Problem> {
+    report
+        .problems
+        .iter()
+        .find(|p| p.severity == miette::Severity::Error)
+}
+
 /// The state (its number in the recognition) that the first error of `report` is about: the
 /// state declared on the line of its primary label, or the target of the statement there.
 fn rejected_state(text: &str, report: &crate::lang::Report) -> Option<usize> {
-    let problem = report
-        .problems
-        .iter()
-        .find(|p| p.severity == miette::Severity::Error)?;
+    let problem = first_error(report)?;
     let label = problem
         .labels
         .iter()
@@ -86,32 +90,11 @@ fn rejected_state(text: &str, report: &crate::lang::Report) -> Option<usize> {
     name.strip_prefix('s')?.parse().ok()
 }
 
-/// "look at frames a-b (contacts …); " for the state the first error is about, or nothing.
-fn rejected_frames(text: &str, report: &crate::lang::Report, recognition: &Recognition) -> String {
-    let Some(state) = rejected_state(text, report).and_then(|id| recognition.states.get(id)) else {
-        return String::new();
-    };
-    let contacts: Vec<String> = state
-        .contacts
-        .contacts
-        .iter()
-        .map(|c| format!("{:?} {}-{}", c.kind, c.held_feature, c.env_feature))
-        .collect();
-    let contacts = if contacts.is_empty() {
-        "no contact".to_string()
-    } else {
-        contacts.join(", ")
-    };
-    match state.frames {
-        Some([first, last]) => format!(
-            "look at frames {first}-{last} (s{}: {contacts}); ",
-            state.id
-        ),
-        None => format!(
-            "look at the frames around s{} (inserted between its neighbours: {contacts}); ",
-            state.id
-        ),
-    }
+/// "look at s5, frames a-b: its contacts and indices; " for the state the first error is about.
+fn look_at(state: Option<&crate::recognize::State>) -> String {
+    state.map_or_else(String::new, |state| {
+        format!("look at s{}, {}; ", state.id, state.describe())
+    })
 }
 
 /// The warning (with its help line) for a given tolerance smaller than the recording's
@@ -174,22 +157,17 @@ pub fn compile(
             Ok(report) => report,
             Err(error) => {
                 let _ = std::fs::remove_file(&staged);
-                return Err(miette!("{error}"));
+                return Err(error.into());
             }
         };
         // Repair: merge the rejected state into its neighbour and recognise again.
-        let rejected = rejected_state(&text, &report.report)
-            .and_then(|id| recognition.states.get(id).map(|state| (id, state)))
-            .filter(|(id, state)| *id > 0 && !state.inserted)
-            .and_then(|(id, state)| state.frames.map(|frames| (id, frames)));
-        match rejected {
+        let state = rejected_state(&text, &report.report).and_then(|id| recognition.states.get(id));
+        let mergeable = state
+            .filter(|state| state.id > 0 && !state.inserted)
+            .and_then(|state| state.frames.map(|frames| (state.id, frames)));
+        match mergeable {
             Some((id, [first, last])) if absorbed.len() < REPAIRS && !absorbed.contains(&first) => {
-                let reason = report
-                    .report
-                    .problems
-                    .iter()
-                    .find(|p| p.severity == miette::Severity::Error)
-                    .map_or_else(String::new, |p| p.message.clone());
+                let reason = first_error(&report.report).map_or("", |p| p.message.as_str());
                 repairs.push_str(&format!(
                     "repair: merged s{id} (frames {first}-{last}) into its neighbour: {reason}\n"
                 ));
@@ -200,7 +178,7 @@ pub fn compile(
             }
             _ => {
                 let _ = std::fs::remove_file(&staged);
-                let look_at = rejected_frames(&text, &report.report, &recognition);
+                let look_at = look_at(state);
                 return Ok(Output {
                     stdout: String::new(),
                     stderr: format!(

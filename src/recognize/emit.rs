@@ -101,6 +101,13 @@ fn name(id: usize) -> String {
     format!("s{id}")
 }
 
+impl State {
+    /// Its frames, contacts and indices in one line, as the program's comment above it says.
+    pub fn describe(&self) -> String {
+        describe(self)
+    }
+}
+
 fn describe(state: &State) -> String {
     let when = match state.frames {
         Some([a, b]) if a == b => format!("frame {a}"),
@@ -113,7 +120,7 @@ fn describe(state: &State) -> String {
     } else {
         let mut pairs: Vec<String> = contacts
             .regular()
-            .map(|c| format!("{:?} {}-{}", c.kind, c.held_feature, c.env_feature))
+            .map(|c| super::pair_name(&c.pair()))
             .collect();
         pairs.extend(
             contacts

@@ -51,12 +51,6 @@ fn badness(
     rotation_length: f64,
     tolerance: f64,
 ) -> f64 {
-    let shift =
-        (analysis.corrected.translation.vector - analysis.observed.translation.vector).norm();
-    let turn = analysis
-        .corrected
-        .rotation
-        .angle_to(&analysis.observed.rotation);
     let held: Vec<Pair> = analysis
         .contacts
         .contacts
@@ -68,7 +62,8 @@ fn badness(
         .filter(|(pair, _)| !held.contains(pair))
         .map(|(_, gap)| (1.0 - gap.abs() / tolerance).max(0.0))
         .sum();
-    (shift + turn * rotation_length) / tolerance + unexplained
+    let moved = super::displacement(&analysis.corrected, &analysis.observed, rotation_length);
+    moved / tolerance + unexplained
 }
 
 /// What the pass needs of the recording and its analysis.

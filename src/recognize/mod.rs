@@ -27,7 +27,7 @@ use std::path::PathBuf;
 use serde_json::{json, Value};
 
 use crate::analysis::{FrameAnalysis, Scene};
-use crate::contact::ContactSet;
+use crate::contact::{ContactKind, ContactSet, Feature};
 use crate::dof::{DofError, DofIndices};
 use crate::geom::Pose;
 
@@ -84,11 +84,7 @@ pub struct Merge {
 #[derive(Debug, Clone, PartialEq)]
 pub struct DroppedContacts {
     pub frames: [usize; 2],
-    pub pairs: Vec<(
-        crate::contact::ContactKind,
-        crate::contact::Feature,
-        crate::contact::Feature,
-    )>,
+    pub pairs: Vec<(ContactKind, Feature, Feature)>,
 }
 
 /// The recognised structure of a demonstration.
@@ -182,7 +178,21 @@ pub fn recognize_with_progress(
     settings: &RecognizerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Recognition, RecognizeError> {
-    recognize_absorbing(scene, settings, &[], progress)
+    let analysed = analyse_frames(scene, progress)?;
+    recognize_analysed(scene, analysed, settings, &[])
+}
+
+/// The error of a frame whose contact set could not be analysed.
+fn dof_error(
+    source_file: &std::path::Path,
+    frame: usize,
+) -> impl FnOnce(DofError) -> RecognizeError {
+    let source_file = source_file.to_path_buf();
+    move |source| RecognizeError::Dof {
+        frame,
+        source_file,
+        source,
+    }
 }
 
 /// Every frame of a demonstration analysed on its own, grouped into runs of one relation: the
@@ -212,11 +222,7 @@ pub fn analyse_frames(
     for (index, frame) in frames.iter().enumerate() {
         let analysis = analyzer
             .analyze(&frame.held_in_environment)
-            .map_err(|source| RecognizeError::Dof {
-                frame: frame.number,
-                source_file: demonstration.source.clone(),
-                source,
-            })?;
+            .map_err(dof_error(&demonstration.source, frame.number))?;
         builder.push(index, analysis);
         if index % 1024 == 0 {
             progress(index, frames.len());
@@ -227,20 +233,10 @@ pub fn analyse_frames(
     Ok(AnalysedFrames { runs, builder })
 }
 
-/// [`recognize_with_progress`] with the states that hold the frames numbered in `absorbed`
-/// merged into their preceding state (the following one for the first): how `apo compile`
-/// repairs a program that `apo check` rejects for one of its states.
-pub fn recognize_absorbing(
-    scene: &mut Scene,
-    settings: &RecognizerSettings,
-    absorbed: &[usize],
-    progress: &mut dyn FnMut(usize, usize),
-) -> Result<Recognition, RecognizeError> {
-    let analysed = analyse_frames(scene, progress)?;
-    recognize_analysed(scene, analysed, settings, absorbed)
-}
-
-/// Recognition from frames already analysed (by [`analyse_frames`] on the same scene).
+/// Recognition from frames already analysed (by [`analyse_frames`] on the same scene), with the
+/// states that hold the frames numbered in `absorbed` merged into their preceding state (the
+/// following one for the first): how `apo compile` repairs a program that `apo check` rejects
+/// for one of its states.
 pub fn recognize_analysed(
     scene: &mut Scene,
     analysed: AnalysedFrames,
@@ -252,15 +248,7 @@ pub fn recognize_analysed(
         analyzer,
     } = scene;
     let frames = &demonstration.frames;
-    let source_file = demonstration.source.clone();
-    let dof_error = |frame: usize| {
-        let source_file = source_file.clone();
-        move |source: DofError| RecognizeError::Dof {
-            frame,
-            source_file,
-            source,
-        }
-    };
+    let dof_error = |frame: usize| dof_error(&demonstration.source, frame);
     let AnalysedFrames { runs, builder } = analysed;
     let held = analyzer.held().clone();
     let environment = analyzer.environment().clone();
@@ -473,10 +461,7 @@ fn distinct_poses(
     threshold: f64,
     rotation_length: f64,
 ) -> Option<Vec<usize>> {
-    let step = |a: &Pose, b: &Pose| {
-        (a.translation.vector - b.translation.vector).norm()
-            + a.rotation.angle_to(&b.rotation) * rotation_length
-    };
+    let step = |a: &Pose, b: &Pose| displacement(a, b, rotation_length);
     let mut steps: Vec<f64> = frames
         .windows(2)
         .map(|w| step(&w[0].held_in_environment, &w[1].held_in_environment))
@@ -501,6 +486,18 @@ fn distinct_poses(
         prefix.push(prefix[prefix.len() - 1] + usize::from(moved));
     }
     Some(prefix)
+}
+
+/// A feature pair as programs and reports write it: `VF v7-f7`.
+fn pair_name((kind, held, environment): &(ContactKind, Feature, Feature)) -> String {
+    format!("{kind:?} {held}-{environment}")
+}
+
+/// How far apart two poses are: the translation plus the displacement the rotation between them
+/// causes at `rotation_length`.
+fn displacement(a: &Pose, b: &Pose, rotation_length: f64) -> f64 {
+    (a.translation.vector - b.translation.vector).norm()
+        + a.rotation.angle_to(&b.rotation) * rotation_length
 }
 
 /// The dropped-contact records of all runs, with frame numbers.
@@ -618,11 +615,7 @@ impl Recognition {
             .dropped
             .iter()
             .map(|d| {
-                let pairs: Vec<String> = d
-                    .pairs
-                    .iter()
-                    .map(|(kind, held, environment)| format!("{kind:?} {held}-{environment}"))
-                    .collect();
+                let pairs: Vec<String> = d.pairs.iter().map(pair_name).collect();
                 json!({"frames": d.frames, "contacts": pairs})
             })
             .collect();
