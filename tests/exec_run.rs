@@ -34,6 +34,11 @@ fn kinds(report: &RunReport) -> Vec<&str> {
         .collect()
 }
 
+/// How each statement a run executed ended.
+fn outcomes(report: &RunReport) -> Vec<Outcome> {
+    report.statements.iter().map(|s| s.outcome).collect()
+}
+
 fn run(path: &Path, offset: Perturbation) -> (RunReport, SimArm) {
     let mut loaded = LoadedProgram::load(path, None).expect("the program loads and checks");
     let task = loaded.task(None).expect("a task").clone();
@@ -53,8 +58,7 @@ fn the_box_corner_program_reaches_the_corner() {
     let (report, arm) = run(&program("box_corner.skill"), Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
     assert_eq!(report.final_state, "in_corner");
-    let outcomes: Vec<Outcome> = report.statements.iter().map(|s| s.outcome).collect();
-    assert_eq!(outcomes, vec![Outcome::Reached; 3]);
+    assert_eq!(outcomes(&report), vec![Outcome::Reached; 3]);
     // The box sits in the corner: x = 40, y = 45, z = 0 (within the wall's compliance).
     let p = arm.object().translation.vector;
     assert!((p - Vector::new(40.0, 45.0, 0.0)).norm() < 0.1, "{p}");
@@ -210,10 +214,11 @@ fn the_real_recordings_compiled_program_runs_to_the_seated_state() {
     let (report, _) = run(&compiled_real_recording(), Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
     assert_eq!(kinds(&report), PAPERS_STATEMENTS);
-    assert!(report
-        .statements
-        .iter()
-        .all(|s| s.outcome != Outcome::Failed));
+    assert_eq!(
+        outcomes(&report),
+        vec![Outcome::Reached; 7],
+        "unperturbed, every statement reaches its state without a recovery"
+    );
     assert_eq!(report.final_state, "s7");
 }
 
@@ -227,6 +232,7 @@ fn the_real_recording_compiled_with_its_estimated_tolerance_runs_to_the_seated_s
     let (report, _) = run(&compiled("real-estimated", demo, &[]), Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
     assert_eq!(kinds(&report), PAPERS_STATEMENTS);
+    assert_eq!(outcomes(&report), vec![Outcome::Reached; 7]);
     assert_eq!(report.final_state, "s7");
 }
 
@@ -241,17 +247,15 @@ fn the_compiled_shipped_examples_run_to_success() {
             "square-peg" => 7,
             other => panic!("a new shipped example `{other}`: say how many statements it runs"),
         };
-        assert_eq!(report.statements.len(), expected, "{name}");
-        // t-slot and box-corner run without a recovery; in square-peg the make_contact against
-        // the far wall meets an unintended contact once, which the recovery LP removes.
-        let recovered = report
-            .statements
-            .iter()
-            .filter(|s| s.outcome == Outcome::Recovered)
-            .count();
+        // Unperturbed, every statement reaches its state without a recovery.
+        assert_eq!(
+            outcomes(&report),
+            vec![Outcome::Reached; expected],
+            "{name}: {:?}",
+            report.statements
+        );
         assert!(
-            report.statements.iter().all(|s| s.max_force < 30.0)
-                && recovered <= usize::from(name == "square-peg"),
+            report.statements.iter().all(|s| s.max_force < 30.0),
             "{name}: {:?}",
             report.statements
         );
@@ -264,10 +268,7 @@ fn the_papers_peg_in_hole_program_runs_to_the_seated_state_on_the_real_models() 
     let (report, arm) = run(&path, Perturbation::NONE);
     assert!(report.success, "{:?}", report.failure);
     assert_eq!(kinds(&report), PAPERS_STATEMENTS);
-    assert!(report
-        .statements
-        .iter()
-        .all(|s| s.outcome == Outcome::Reached));
+    assert_eq!(outcomes(&report), vec![Outcome::Reached; 7]);
     assert_eq!(report.final_state, "seated");
     // Seated on the slot's floor (y = 0 in the block's frame), upright.
     let pose = arm.object();

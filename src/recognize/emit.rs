@@ -275,7 +275,7 @@ fn statement(transition: &Transition, from: &State, to: &State, mm: f64) -> Stri
         Statement::Depart => format!(
             "depart dir {} by {} mm speed {speed} mm/s -> {target}",
             unit_vector(&direction),
-            number((p.displacement.norm() * mm).max(1.0))
+            number((p.departure.unwrap_or(p.displacement.norm()) * mm).max(1.0))
         ),
         Statement::PassThrough => String::new(),
     }

@@ -38,6 +38,10 @@ pub struct StatementParameters {
     pub direction: Option<Vector>,
     /// The demonstrated displacement of the contact point (scene units).
     pub displacement: Vector,
+    /// A `depart`'s length: how far the contacts it breaks moved away in the demonstration,
+    /// along its direction (scene units).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub departure: Option<f64>,
     /// Unit rotation axis (within the source's maintaining rotation axes), if any.
     pub rotation_axis: Option<Vector>,
     /// The demonstrated rotation about `rotation_axis`, rad.
@@ -66,8 +70,9 @@ pub(crate) struct End<'a> {
 /// What one transition's geometry gives: the parameters and the classification evidence.
 pub(crate) struct Measured {
     pub direction: Option<Vector>,
-    /// The demonstrated displacement less its components into the source's contacts, if it
-    /// lifts one of them off: a `depart`'s direction, which leaves the maintaining space.
+    /// The demonstrated displacement of the contacts the target no longer has, less its
+    /// components into the source's contacts, if it lifts one of them off: a `depart`'s
+    /// direction (it leaves the maintaining space) and length.
     pub departing: Option<Vector>,
     pub displacement: Vector,
     pub rotation_axis: Option<Vector>,
@@ -110,8 +115,9 @@ fn orthonormal(vectors: impl Iterator<Item = Vector>) -> Vec<Vector> {
     basis
 }
 
-/// A direction within the half-spaces `v · n ≥ 0` of the contacts of `normals`, found from `v`
-/// by cyclic projection, if it lifts one of them off as `apo check`'s `detaching` requires.
+/// The part of `v` within the half-spaces `v · n ≥ 0` of the contacts of `normals`, found by
+/// cyclic projection, if its direction lifts one of them off as `apo check`'s `detaching`
+/// requires.
 fn lifting_off(v: &Vector, normals: &[Vector]) -> Option<Vector> {
     let mut away = *v;
     for _ in 0..8 {
@@ -129,7 +135,7 @@ fn lifting_off(v: &Vector, normals: &[Vector]) -> Option<Vector> {
     let unit = away / length;
     let lifts = normals.iter().any(|n| unit.dot(n) > DIRECTION_TOLERANCE);
     let pushes = normals.iter().any(|n| unit.dot(n) < -1e-9);
-    (lifts && !pushes).then_some(unit)
+    (lifts && !pushes).then_some(away)
 }
 
 fn project(v: &Vector, basis: &[Vector]) -> Vector {
@@ -156,7 +162,23 @@ pub(crate) fn measure(
         .iter()
         .map(|c| c.normal.into_inner())
         .collect();
-    let departing = lifting_off(&displacement, &normals);
+    // A depart is measured where it breaks contact: at the contacts the target no longer has
+    // (a part turned off a rim about its other contacts barely moves at those).
+    let removed: Vec<Point> = source
+        .contacts
+        .contacts
+        .iter()
+        .filter(|c| !target.contacts.iter().any(|t| t.pair() == c.pair()))
+        .map(|c| c.point)
+        .collect();
+    let breaking = match removed.len() {
+        0 => displacement,
+        n => {
+            let at = Point::from(removed.iter().map(|p| p.coords).sum::<Vector>() / n as f64);
+            motion.transform_point(&at) - at
+        }
+    };
+    let departing = lifting_off(&breaking, &normals);
     let spaces = motion_spaces(&source_contacts)?;
     let translations = spaces.translations.clone();
     let axes = orthonormal(spaces.twists.iter().map(|t| t.omega));
@@ -233,10 +255,17 @@ pub(crate) fn parameters(
     );
     StatementParameters {
         direction: match statement {
-            Statement::Depart => measured.departing.or(measured.direction),
+            Statement::Depart => measured
+                .departing
+                .map(|d| d.normalize())
+                .or(measured.direction),
             _ => measured.direction,
         },
         displacement: measured.displacement,
+        departure: match statement {
+            Statement::Depart => measured.departing.map(|d| d.norm()),
+            _ => None,
+        },
         rotation_axis: measured.rotation_axis,
         rotation_angle: measured.rotation_angle,
         rotation_centre: match statement {
@@ -259,6 +288,8 @@ pub(crate) fn parameters(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::{Contact, ContactKind, Feature};
+    use crate::geom::na;
 
     #[test]
     fn a_depart_keeps_the_part_of_the_motion_that_pushes_into_no_contact() {
@@ -268,9 +299,94 @@ mod tests {
         let rim = Vector::new(-(30f64.to_radians().cos()), 0.0, 30f64.to_radians().sin());
         let lift = Vector::new(-0.3, 0.0, 3.0);
         let away = lifting_off(&lift, &[wall, rim]).expect("lifts the rim off");
-        assert!((away - Vector::z()).norm() < 1e-12, "{away}");
+        assert!((away - 3.0 * Vector::z()).norm() < 1e-12, "{away}");
         // Straight into the wall, or along both contacts, lifts nothing off.
         assert_eq!(lifting_off(&-Vector::x(), &[wall, rim]), None);
         assert_eq!(lifting_off(&Vector::y(), &[wall, rim]), None);
+    }
+
+    fn contact(
+        kind: ContactKind,
+        held: Feature,
+        env: Feature,
+        point: Point,
+        normal: Vector,
+    ) -> Contact {
+        Contact {
+            kind,
+            held_feature: held,
+            env_feature: env,
+            point,
+            normal: na::Unit::new_normalize(normal),
+            gap: 0.0,
+            group: None,
+        }
+    }
+
+    #[test]
+    fn a_depart_is_measured_at_the_contacts_it_breaks() {
+        // A peg tilted 30° with a corner on the far wall (x = -15) and its side on the near
+        // rim (x = 15, z = 0) turns upright 13° about that corner, leaving the rim: the corner
+        // barely moves, the rim's contact point moves about 7 mm.
+        let corner = Point::new(-15.0, 0.0, -10.4);
+        let rim_point = Point::new(15.0, 0.0, 0.0);
+        let rim = Vector::new(-(30f64.to_radians().cos()), 0.0, 30f64.to_radians().sin());
+        let on_wall = contact(
+            ContactKind::VF,
+            Feature::Vertex(2),
+            Feature::Face(4),
+            corner,
+            Vector::x(),
+        );
+        let on_rim = contact(
+            ContactKind::EE,
+            Feature::Edge(5),
+            Feature::Edge(13),
+            rim_point,
+            rim,
+        );
+        let source = ContactSet {
+            contacts: vec![on_wall.clone(), on_rim],
+            groups: vec![],
+        };
+        let target = ContactSet {
+            contacts: vec![on_wall],
+            groups: vec![],
+        };
+        let start = Pose::from_parts(
+            na::Translation3::new(-6.4, 0.0, -16.1),
+            na::UnitQuaternion::from_scaled_axis(Vector::y() * 30f64.to_radians()),
+        );
+        let turn = na::UnitQuaternion::from_scaled_axis(Vector::y() * -13f64.to_radians());
+        let about_corner = na::Isometry3::from_parts(
+            na::Translation3::from(corner.coords - turn * corner.coords),
+            turn,
+        );
+        let arrival = about_corner * start;
+        let measured = measure(
+            End {
+                pose: &start,
+                contacts: &source,
+            },
+            End {
+                pose: &arrival,
+                contacts: &target,
+            },
+            &target,
+        )
+        .expect("the spaces are computed");
+        let away = measured.departing.expect("it lifts the rim off");
+        // The rim point moves by θ (−10.4, 0, 30); less its push into the wall, straight up.
+        let expected = 13f64.to_radians().sin() * 30.0;
+        assert!((away.normalize() - Vector::z()).norm() < 0.02, "{away}");
+        assert!(
+            (away.norm() - expected).abs() < 0.3,
+            "{} against {expected}",
+            away.norm()
+        );
+        assert!(
+            measured.displacement.norm() < 1.0,
+            "the corner barely moves"
+        );
     }
 }
