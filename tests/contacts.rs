@@ -221,3 +221,61 @@ fn a_tilted_peg_bottom_on_the_rim_of_a_zero_clearance_hole_touches_at_both_rim_c
     }
     assert!(set.groups.is_empty(), "{:?}", set.groups);
 }
+
+#[test]
+fn a_corner_on_a_holes_rim_corner_is_a_singular_group_of_the_saddle() {
+    // A 20.5 mm square hole (rim corners at x, y = ±10.25, z = 0: each a saddle, where two
+    // convex rim edges meet the concave edge between two walls); a 20 mm square peg tilted 8°
+    // about y with its lowest edge on the rim edge x = 10.25, moved 0.25 mm in y so that its
+    // corner lies on the rim corner (10.25, 10.25, 0).
+    let w = [-40.0, -10.25, 10.25, 40.0];
+    let block = Polyhedron::from_mesh(&shapes::rectilinear(
+        &w,
+        &w,
+        &[-40.0, -30.0, 0.0],
+        |i, j, k| k == 0 || !(i == 1 && j == 1),
+    ))
+    .expect("block");
+    let peg = Polyhedron::from_mesh(&shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]))
+        .expect("peg");
+    let tilt = 8f64.to_radians();
+    let pose = Pose::from_parts(
+        na::Translation3::new(10.25 - 10.0 * tilt.cos(), 0.25, 10.0 * tilt.sin()),
+        na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), tilt),
+    );
+    let set = detect(&peg, &block, &pose, &ContactSettings::new(0.5));
+    let at_corner: Vec<_> = set
+        .groups
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| (g.point - na::Point3::new(10.25, 10.25, 0.0)).norm() < 0.06)
+        .collect();
+    assert_eq!(at_corner.len(), 1, "{:?}", set.groups);
+    let (group, corner) = at_corner[0];
+    assert_eq!(corner.kind, SingularKind::VertexVertex);
+    // Its alternatives: the block's top face, and the planes through the corner's held edges
+    // and the two convex rim edges; none through the concave wall edge, none into a wall.
+    let alternatives: Vec<_> = set.alternatives(group).collect();
+    assert!(alternatives.len() >= 2, "{alternatives:?}");
+    assert!(
+        alternatives.iter().any(|c| c.normal.z > 0.999_999),
+        "{alternatives:?}"
+    );
+    assert!(
+        alternatives.iter().any(|c| c.kind == ContactKind::EE),
+        "{alternatives:?}"
+    );
+    assert!(
+        alternatives.iter().all(|c| c.normal.z > -1e-9),
+        "{alternatives:?}"
+    );
+    // The other end of the lowest edge, 0.5 mm from the other rim corner, is a vertex on the
+    // rim edge: singular too.
+    assert!(
+        set.groups
+            .iter()
+            .any(|g| g.kind == SingularKind::VertexEdge),
+        "{:?}",
+        set.groups
+    );
+}

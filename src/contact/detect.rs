@@ -1,6 +1,6 @@
-//! The detection pass: singular groups first (a held vertex on an environment vertex or convex
-//! edge, an environment vertex on a held convex edge), then the regular VF, FV and EE contacts
-//! that no group has taken.
+//! The detection pass: singular groups first (a held vertex on an environment vertex — convex,
+//! or a saddle such as a hole's rim corner — or convex edge, an environment vertex on a held
+//! convex edge), then the regular VF, FV and EE contacts that no group has taken.
 
 use std::collections::HashSet;
 
@@ -14,6 +14,9 @@ use crate::geom::{na, Edge, Point, Polyhedron, Pose, Vector};
 
 /// Edges this close to parallel have no well-defined crossing, even for a known pair.
 const DEGENERATE_SINE: f64 = 1e-9;
+/// Sine of 1°: a held vertex at a saddle whose edges leave no more than this into the faces of
+/// a concave edge lies in that corner.
+const CORNER_SLACK: f64 = 0.017_452_4;
 /// Alternatives of a singular group closer than this (cosine of 1 mrad) are the same half-space.
 const SAME_NORMAL_COSINE: f64 = 0.999_999_5;
 
@@ -94,19 +97,35 @@ impl<'a> Detector<'a> {
             }
             let p = self.held.vertices[v];
             for u in 0..self.env.vertices.len() {
-                if self.env.vertex_convex[u] && (self.env.vertices[u] - p).norm_squared() <= mu * mu
+                // A convex vertex, or a saddle (a hole's rim corner: convex rim edges meeting
+                // a concave wall edge), whose convex edges make singular contacts as well.
+                let saddle = !self.env.vertex_convex[u]
+                    && self.env.vertex_edges[u]
+                        .iter()
+                        .any(|&e| self.env.edges[e].convex);
+                if (self.env.vertex_convex[u] || saddle)
+                    && (self.env.vertices[u] - p).norm_squared() <= mu * mu
                 {
-                    at_vertex.insert((v, u));
                     let mut alternatives = Vec::new();
                     for f in self.env.vertex_faces(u) {
                         alternatives.extend(self.vertex_face_contact(v, f, true));
                     }
+                    // A vertex down in a saddle's concave corner (a peg's corner in a slot's
+                    // floor corner) touches the faces on both sides of the concave edge at
+                    // once: regular contacts, not alternatives.
+                    if saddle && self.in_concave_corner(v, u) {
+                        continue;
+                    }
+                    at_vertex.insert((v, u));
                     for g in self.held.shape.vertex_faces(v) {
                         alternatives.extend(self.face_vertex_contact(u, g, true));
                     }
                     for &eh in &self.held.shape.vertex_edges[v] {
                         for &ee in &self.env.vertex_edges[u] {
-                            alternatives.extend(self.edge_edge_contact(eh, ee));
+                            // A saddle's concave edge is no contact of a held edge's.
+                            if self.env.edges[ee].convex {
+                                alternatives.extend(self.edge_edge_contact(eh, ee));
+                            }
                         }
                     }
                     self.add_group(
@@ -186,6 +205,23 @@ impl<'a> Detector<'a> {
                 );
             }
         }
+    }
+
+    /// Whether held vertex `v` at saddle `u` lies down in the corner of one of its concave edges:
+    /// every held edge at `v` leaves on the outer side of both faces of that edge. Within a
+    /// degree only, not the angle tolerance: a peg tilted a few degrees on a rim corner leans
+    /// over the wall below the rim, it is not in the corner.
+    fn in_concave_corner(&self, v: usize, u: usize) -> bool {
+        let outside = |f: usize| {
+            let normal = self.env.faces[f].normal;
+            self.held.shape.vertex_edges[v]
+                .iter()
+                .all(|&e| normal.dot(&self.held.edge_direction_from(e, v)) >= -CORNER_SLACK)
+        };
+        self.env.vertex_edges[u].iter().any(|&e| {
+            let edge = &self.env.edges[e];
+            !edge.convex && edge.faces.iter().all(|&f| outside(f))
+        })
     }
 
     /// Records a singular group; with fewer than two valid alternatives the contact is regular.
