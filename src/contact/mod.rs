@@ -174,6 +174,10 @@ pub struct ContactRelation {
     pub groups: Vec<(SingularKind, Feature, Feature)>,
 }
 
+/// mm: the widest contact tolerance a run verifies the states it reaches at; a scene's wider
+/// tolerance absorbs a tracker's noise, and an arm measures its pose far better.
+pub const STATE_TOLERANCE_MM: f64 = 0.5;
+
 /// Tolerances of contact detection, in scene units and radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSettings {

@@ -240,6 +240,9 @@ struct Watch {
     window: VecDeque<Progress>,
     /// A turn ends when it stalls against the contact it makes.
     turn_makes_contact: bool,
+    /// A translation along the start state's contacts that awaits a contact force (a
+    /// `make_contact`'s from a touching state).
+    translation_makes_contact: bool,
     target: Option<Target>,
 }
 
@@ -310,6 +313,11 @@ impl Watch {
             start: *start,
             window: VecDeque::new(),
             turn_makes_contact: rotating && motion.linear.is_none() && !awaited.is_empty(),
+            // Only along contacts: a part that slides on past a new contact slides on the old.
+            translation_makes_contact: velocity
+                && motion.angular.is_none()
+                && !awaited.is_empty()
+                && context.source.as_ref().is_some_and(|(c, _)| !c.is_empty()),
             target: context.target.clone(),
         }
     }
@@ -413,6 +421,28 @@ impl Watch {
             }
         }
         None
+    }
+
+    /// Whether a translation that makes contact is `margin` past its target's declared
+    /// position and still moving at least half its commanded speed: nothing has stopped it, so
+    /// that if the target state is made there it will not push back with the threshold force
+    /// (a peg in a tight hole, pressed onto the far wall, rights itself and slides on down).
+    fn sliding_on_past_target(
+        &self,
+        plan: &Plan,
+        margin: f64,
+        [before, now]: [&Pose; 2],
+        dt: f64,
+    ) -> bool {
+        let Some(target) = self.target.as_ref().filter(|t| t.touching && !t.singular) else {
+            return false;
+        };
+        if !self.translation_makes_contact || !plan.has_linear || plan.linear_total.is_some() {
+            return false;
+        }
+        let past = (now.translation.vector - target.pose.translation.vector).dot(&plan.linear_dir);
+        let moved = (now.translation.vector - before.translation.vector).dot(&plan.linear_dir);
+        past >= margin && moved >= 0.5 * plan.linear_speed * dt
     }
 
     /// Whether the object stopped following the command over the last window.
@@ -521,6 +551,7 @@ impl Interpreter<'_> {
             }
             let measurement = self.arm.command(&command)?;
             elapsed += dt;
+            let before = previous;
             distance += (measurement.pose.translation.vector - previous.translation.vector).norm();
             angle += (measurement.pose.rotation * previous.rotation.inverse()).angle();
             previous = measurement.pose;
@@ -562,6 +593,14 @@ impl Interpreter<'_> {
             };
             if let Some(end) = watch.update(&plan, &measurement, progress) {
                 return Ok(end);
+            }
+            // Past the declared position by the state tolerance: the contact is made, not just
+            // within tolerance.
+            let margin = self.program.geometry.comparison.tolerance;
+            if watch.sliding_on_past_target(&plan, margin, [&before, &measurement.pose], dt)
+                && self.at_target(&measurement.pose)?
+            {
+                return Ok(MotionEnd::Done);
             }
             let linear_done = plan
                 .linear_total

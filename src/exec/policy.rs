@@ -23,7 +23,7 @@ use super::motion::{Context, Interrupt, Jam, MotionEnd, Target};
 use super::recovery;
 use super::report::{codes, Outcome};
 use super::verify::StateSignature;
-use crate::geom::{na, Point};
+use crate::geom::{na, Point, Pose};
 use crate::lang::ast::{CompareOp, Span, Statement};
 use crate::lang::Problem;
 
@@ -308,6 +308,15 @@ impl Interpreter<'_> {
                 note,
             }
         })
+    }
+
+    /// Whether the part at `pose` is in the running statement's target state.
+    pub(super) fn at_target(&mut self, pose: &Pose) -> Result<bool, ExecError> {
+        let Some(target) = &self.target else {
+            return Ok(false);
+        };
+        let reached = self.program.geometry.signature(pose)?;
+        Ok(self.reached(&reached, target))
     }
 
     /// Whether `reached` is the state `target`, or passes through it (a singular target, left

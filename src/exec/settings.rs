@@ -94,7 +94,7 @@ impl Default for ExecSettings {
         ExecSettings {
             motion_timeout: 120.0,
             part_tolerance: 0.3,
-            max_state_tolerance: 0.5,
+            max_state_tolerance: crate::contact::STATE_TOLERANCE_MM,
             plane_angle: 0.05,
             singular_angle: 10f64.to_radians(),
             singular_distance: 10.0,
@@ -145,10 +145,12 @@ impl ExecSettings {
 
     /// The contact tolerance of state verification for a scene of contact tolerance
     /// `scene_tolerance` (mm): the scene's, at most `max_state_tolerance`, at least
-    /// `part_tolerance`.
+    /// `part_tolerance`, but never more than the scene's: a scene with a tighter tolerance has
+    /// a tighter fit (a 0.25 mm clearance), whose walls a wider one would count as touched.
     pub fn state_tolerance(&self, scene_tolerance: f64) -> f64 {
         scene_tolerance
             .min(self.max_state_tolerance)
             .max(self.part_tolerance)
+            .min(scene_tolerance)
     }
 }
