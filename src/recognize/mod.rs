@@ -389,6 +389,10 @@ pub fn recognize_analysed(
 
     let metres_per_unit = demonstration.units.in_metres();
     let first_arrival = steps.first().map(|step| step.arrival_pose);
+    // A run verifies states at the scene's tolerance, at most the interpreter's (an arm
+    // measures its pose better than a tracker): a depart opens its contacts by more than that.
+    let verified = crate::contact::STATE_TOLERANCE_MM * 1e-3 / metres_per_unit;
+    let depart_clearance = DEPART_CLEARANCE * analyzer.settings().tolerance.min(verified);
     let mut transitions = Vec::with_capacity(steps.len());
     for step in steps {
         let (source, target) = (&states[step.from], &states[step.to]);
@@ -403,6 +407,7 @@ pub fn recognize_analysed(
                 contacts: &step.arrival_contacts,
             },
             &target.contacts,
+            depart_clearance,
         )
         .map_err(dof_error(step.frame))?;
         let evidence = Evidence {
@@ -446,6 +451,10 @@ pub fn recognize_analysed(
         starts_at_approach,
     })
 }
+
+/// A `depart` goes far enough that the contacts it breaks open by this many of the tolerances
+/// a run verifies states at.
+const DEPART_CLEARANCE: f64 = 2.0;
 
 /// Without frame times, in a stream whose typical step is below this many tolerances (a dense
 /// stream, not a list of snapshots), a frame counts towards a state's persistence only when its

@@ -22,7 +22,7 @@
 use serde::Serialize;
 
 use crate::check::contracts::DIRECTION_TOLERANCE;
-use crate::contact::ContactSet;
+use crate::contact::{Contact, ContactSet};
 use crate::dof::{motion_spaces, DofError, PointContact};
 use crate::geom::{Point, Pose, Vector};
 
@@ -149,6 +149,7 @@ pub(crate) fn measure(
     source: End,
     arrival: End,
     target: &ContactSet,
+    clearance: f64,
 ) -> Result<Measured, DofError> {
     let motion = arrival.pose * source.pose.inverse();
     let point = centroid(arrival.contacts)
@@ -164,21 +165,30 @@ pub(crate) fn measure(
         .collect();
     // A depart is measured where it breaks contact: at the contacts the target no longer has
     // (a part turned off a rim about its other contacts barely moves at those).
-    let removed: Vec<Point> = source
+    let removed: Vec<&Contact> = source
         .contacts
         .contacts
         .iter()
         .filter(|c| !target.contacts.iter().any(|t| t.pair() == c.pair()))
-        .map(|c| c.point)
         .collect();
     let breaking = match removed.len() {
         0 => displacement,
         n => {
-            let at = Point::from(removed.iter().map(|p| p.coords).sum::<Vector>() / n as f64);
+            let at = Point::from(removed.iter().map(|c| c.point.coords).sum::<Vector>() / n as f64);
             motion.transform_point(&at) - at
         }
     };
-    let departing = lifting_off(&breaking, &normals);
+    // At least far enough that every contact it breaks opens by `clearance`: a demonstrator
+    // lets go of a contact as soon as it is out of the tolerance, a run must be sure it has.
+    let departing = lifting_off(&breaking, &normals).map(|away| {
+        let unit = away.normalize();
+        let slowest = removed
+            .iter()
+            .map(|c| unit.dot(&c.normal))
+            .filter(|rate| *rate > DIRECTION_TOLERANCE)
+            .reduce(f64::min);
+        slowest.map_or(away, |rate| unit * away.norm().max(clearance / rate))
+    });
     let spaces = motion_spaces(&source_contacts)?;
     let translations = spaces.translations.clone();
     let axes = orthonormal(spaces.twists.iter().map(|t| t.omega));
@@ -288,7 +298,7 @@ pub(crate) fn parameters(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{Contact, ContactKind, Feature};
+    use crate::contact::{ContactKind, Feature};
     use crate::geom::na;
 
     #[test]
@@ -373,6 +383,7 @@ mod tests {
                 contacts: &target,
             },
             &target,
+            0.0,
         )
         .expect("the spaces are computed");
         let away = measured.departing.expect("it lifts the rim off");
