@@ -49,7 +49,7 @@ struct Detector<'a> {
 
 impl<'a> Detector<'a> {
     fn new(held: &'a PlacedHeld<'a>, env: &'a Polyhedron, settings: &'a ContactSettings) -> Self {
-        let reach = settings.tolerance + settings.boundary_tolerance;
+        let reach = settings.reach();
         Detector {
             held,
             env,
@@ -269,7 +269,7 @@ impl<'a> Detector<'a> {
             for f in 0..self.env.faces.len() {
                 // Cheapest test first: most pairs are far apart.
                 let c = vertex_face_geometry(self.held, self.env, v, f);
-                if c.gap.abs() <= self.settings.tolerance
+                if self.settings.within(c.gap)
                     && !self.taken.contains(&c.pair())
                     && self
                         .env
@@ -289,7 +289,7 @@ impl<'a> Detector<'a> {
             }
             for g in 0..self.held.shape.faces.len() {
                 let c = face_vertex_geometry(self.held, self.env, u, g);
-                if c.gap.abs() <= self.settings.tolerance
+                if self.settings.within(c.gap)
                     && !self.taken.contains(&c.pair())
                     && self
                         .held
@@ -303,7 +303,7 @@ impl<'a> Detector<'a> {
     }
 
     fn edge_edge(&mut self) {
-        let reach = self.settings.tolerance + self.settings.boundary_tolerance;
+        let reach = self.settings.reach();
         let env_boxes: Vec<Option<Aabb>> = self
             .env
             .edges
@@ -332,7 +332,7 @@ impl<'a> Detector<'a> {
                     continue;
                 }
                 if let Some(c) = self.edge_edge_contact(eh, ee) {
-                    if c.gap.abs() <= self.settings.tolerance && self.crosses_inside(eh, ee) {
+                    if self.settings.within(c.gap) && self.crosses_inside(eh, ee) {
                         self.set.contacts.push(c);
                     }
                 }

@@ -181,8 +181,12 @@ pub const STATE_TOLERANCE_MM: f64 = 0.5;
 /// Tolerances of contact detection, in scene units and radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSettings {
-    /// Features closer than this along the contact normal (either side) are in contact.
+    /// Features closer than this along the contact normal are in contact.
     pub tolerance: f64,
+    /// Features up to this deep into each other are in contact too: parts cannot
+    /// interpenetrate, so a depth is the error of the pose or of the models (a verified run
+    /// allows the real parts' difference from their models here, wider than its tolerance).
+    pub penetration_tolerance: f64,
     /// How far outside a face or an edge's ends a contact point may lie and still count; also
     /// how close a vertex must be to a convex edge or vertex to make a singular contact.
     pub boundary_tolerance: f64,
@@ -195,8 +199,19 @@ impl ContactSettings {
     pub fn new(tolerance: f64) -> ContactSettings {
         ContactSettings {
             tolerance,
+            penetration_tolerance: tolerance,
             boundary_tolerance: tolerance * 0.1,
             angle_tolerance: 8f64.to_radians(),
         }
+    }
+
+    /// Whether a pair at signed distance `gap` (negative: into each other) is in contact.
+    pub fn within(&self, gap: f64) -> bool {
+        (-self.penetration_tolerance..=self.tolerance).contains(&gap)
+    }
+
+    /// How far from each other, either way, features may be and be tested.
+    pub fn reach(&self) -> f64 {
+        self.tolerance.max(self.penetration_tolerance) + self.boundary_tolerance
     }
 }

@@ -11,7 +11,6 @@ use crate::analysis::{Analyzer, Scene};
 use crate::arm::world::Parts;
 use crate::arm::ArmError;
 use crate::check::{check_program, state_pose, AnalysisGeometry, SkillInfo};
-use crate::contact::ContactSettings;
 use crate::dof::DofError;
 use crate::geom::{Polyhedron, Pose};
 use crate::lang::ast::{Program, TaskDecl};
@@ -103,7 +102,7 @@ pub struct Geometry {
     pub held: Polyhedron,
     pub environment: Polyhedron,
     /// How states are compared in execution; its tolerance is the contact tolerance of the
-    /// analysis (mm, [`ExecSettings::state_tolerance`]).
+    /// analysis ([`ExecSettings::comparison`]).
     pub comparison: Comparison,
     pub analyzer: Analyzer,
     /// The scene's parts as modelled (what a simulated world is built from).
@@ -118,7 +117,7 @@ impl Geometry {
     pub fn of_scene(scene: &Scene, settings: &ExecSettings) -> Result<Geometry, ExecError> {
         let scale = scene.demonstration.units.in_metres() * 1e3;
         let scene_tolerance = scene.analyzer.settings().tolerance * scale;
-        let tolerance = settings.state_tolerance(scene_tolerance);
+        let comparison = settings.comparison(scene_tolerance);
         let parts = Parts::of_demonstration(&scene.demonstration);
         let (held, environment) = if scale == 1.0 {
             (
@@ -136,17 +135,12 @@ impl Geometry {
         let analyzer = Analyzer::new(
             held.clone(),
             environment.clone(),
-            ContactSettings::new(tolerance),
+            comparison.contact_settings(),
         );
         Ok(Geometry {
             held,
             environment,
-            comparison: Comparison {
-                tolerance,
-                plane_angle: settings.plane_angle,
-                singular_angle: settings.singular_angle,
-                singular_distance: settings.singular_distance,
-            },
+            comparison,
             analyzer,
             parts,
             scene_tolerance,
@@ -259,12 +253,7 @@ impl LoadedProgram {
     /// Compares states as `settings` say (an arm's accuracy widens the tolerance): the states
     /// are analysed again when the comparison changes.
     pub fn compare_as(&mut self, settings: &ExecSettings) -> Result<(), ExecError> {
-        let comparison = Comparison {
-            tolerance: settings.state_tolerance(self.geometry.scene_tolerance),
-            plane_angle: settings.plane_angle,
-            singular_angle: settings.singular_angle,
-            singular_distance: settings.singular_distance,
-        };
+        let comparison = settings.comparison(self.geometry.scene_tolerance);
         if comparison == self.geometry.comparison {
             return Ok(());
         }
@@ -272,7 +261,7 @@ impl LoadedProgram {
         self.geometry.analyzer = Analyzer::new(
             self.geometry.held.clone(),
             self.geometry.environment.clone(),
-            ContactSettings::new(comparison.tolerance),
+            comparison.contact_settings(),
         );
         for state in self.states.values_mut() {
             state.signature = self.geometry.signature(&state.pose)?;

@@ -6,6 +6,7 @@
 //! ([`crate::arm::Accuracy`]) widens the tolerances that depend on measurement
 //! ([`ExecSettings::resolve`]).
 
+use super::verify::Comparison;
 use crate::arm::Accuracy;
 
 /// The interpreter's settings. Lengths in mm, angles in rad, forces in N, times in s.
@@ -14,8 +15,8 @@ pub struct ExecSettings {
     /// A motion that has not ended after this long fails its statement (`apo::run::timeout`).
     pub motion_timeout: f64,
 
-    /// How far the real parts may be off their models (a clearance, a machining tolerance): a
-    /// contact this far open or closed is still the model's contact.
+    /// How far the real parts may be smaller than their models (a clearance, a machining
+    /// tolerance): a contact this deep into the model is still the model's contact.
     pub part_tolerance: f64,
     /// The contact tolerance of state verification is the scene's, but at most this: the
     /// scene's tolerance absorbs a tracker's noise, an arm measures its pose far better.
@@ -143,14 +144,19 @@ impl ExecSettings {
         }
     }
 
-    /// The contact tolerance of state verification for a scene of contact tolerance
-    /// `scene_tolerance` (mm): the scene's, at most `max_state_tolerance`, at least
-    /// `part_tolerance`, but never more than the scene's: a scene with a tighter tolerance has
-    /// a tighter fit (a 0.25 mm clearance), whose walls a wider one would count as touched.
-    pub fn state_tolerance(&self, scene_tolerance: f64) -> f64 {
-        scene_tolerance
-            .min(self.max_state_tolerance)
-            .max(self.part_tolerance)
-            .min(scene_tolerance)
+    /// How states are verified in a scene of contact tolerance `scene_tolerance` (mm): open
+    /// contacts at the scene's tolerance, at most `max_state_tolerance` (never wider than the
+    /// scene's: a scene with a tight tolerance has a tight fit, a 0.25 mm clearance whose walls
+    /// a wider one would count as touched); closed ones at least `part_tolerance` deep, as real
+    /// parts smaller than their models put the models into each other.
+    pub fn comparison(&self, scene_tolerance: f64) -> Comparison {
+        let tolerance = scene_tolerance.min(self.max_state_tolerance);
+        Comparison {
+            tolerance,
+            penetration: tolerance.max(self.part_tolerance),
+            plane_angle: self.plane_angle,
+            singular_angle: self.singular_angle,
+            singular_distance: self.singular_distance,
+        }
     }
 }

@@ -25,15 +25,18 @@
 //! face against an edge on it). A contact of the reached state is *intended* when its plane is
 //! one of the expected state's, *unintended* otherwise (recovery removes those).
 
-use crate::contact::{Contact, ContactKind, ContactSet, Feature};
+use crate::contact::{Contact, ContactKind, ContactSet, ContactSettings, Feature};
 use crate::dof::DofIndices;
 use crate::geom::{Pose, Vector};
 
 /// How two contact states are compared.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Comparison {
-    /// mm: plane offsets this close are the same plane.
+    /// mm: plane offsets this close are the same plane; features this close are in contact.
     pub tolerance: f64,
+    /// mm: features this deep into each other are in contact (the real parts may be smaller
+    /// than their models by that much).
+    pub penetration: f64,
     /// rad: normals this close are the same plane's.
     pub plane_angle: f64,
     /// rad: a singular state is reached within this turn of its declared orientation: it is a
@@ -42,6 +45,16 @@ pub struct Comparison {
     pub singular_angle: f64,
     /// mm: a singular state is passed through within this distance of its declared position.
     pub singular_distance: f64,
+}
+
+impl Comparison {
+    /// The contact detection that verifies states.
+    pub fn contact_settings(&self) -> ContactSettings {
+        ContactSettings {
+            penetration_tolerance: self.penetration,
+            ..ContactSettings::new(self.tolerance)
+        }
+    }
 }
 
 /// The plane a contact lies in, in the environment frame, and what the contact keeps when the

@@ -118,6 +118,7 @@ impl SimArm {
     ) -> SimArm {
         let detection = ContactSettings {
             tolerance: settings.contact_range,
+            penetration_tolerance: settings.contact_range,
             boundary_tolerance: settings.penetration_allowance.max(1e-3),
             angle_tolerance: 3f64.to_radians(),
         };
