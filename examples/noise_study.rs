@@ -8,8 +8,11 @@ use apo::recognize::{recognize, RecognizerSettings, Statement};
 use apo::synth::{synthetic, Noise, EXAMPLES};
 use plotters::prelude::*;
 
-const LEVELS: [(f64, f64); 8] = [
+const LEVELS: [(f64, f64); 10] = [
     (0.0, 0.0),
+    // The tight square peg's range: its clearance is 0.25 mm, its tolerance 0.1 mm.
+    (0.05, 0.025),
+    (0.1, 0.05),
     (0.25, 0.125),
     (0.5, 0.25),
     (0.75, 0.375),

@@ -23,6 +23,8 @@ pub struct Synthetic {
     pub period: f64,
     /// The contact tolerance the scene file declares (millimetres).
     pub tolerance: f64,
+    /// The tracking noise of its shipped recording (`apo example`'s default).
+    pub noise: Noise,
 }
 
 /// Standard deviations of tracking noise: position (mm) and angle (rad, about a random axis).
@@ -37,6 +39,11 @@ impl Noise {
         position: 0.0,
         angle: 0.0,
     };
+    /// 0.15 mm / 0.15°: the shipped recordings' noise, where the fit allows it.
+    pub const SHIPPED: Noise = Noise {
+        position: 0.15,
+        angle: 0.15 * PI / 180.0,
+    };
 
     /// Noise of `millimetres` in position and `degrees` in orientation.
     pub fn new(millimetres: f64, degrees: f64) -> Noise {
@@ -48,7 +55,7 @@ impl Noise {
 }
 
 /// The names of the shipped examples, for `synthetic`.
-pub const EXAMPLES: [&str; 3] = ["t-slot", "box-corner", "square-peg"];
+pub const EXAMPLES: [&str; 4] = ["t-slot", "box-corner", "square-peg", "tight-square-peg"];
 
 /// The shipped example called `name`.
 pub fn synthetic(name: &str) -> Option<Synthetic> {
@@ -56,6 +63,7 @@ pub fn synthetic(name: &str) -> Option<Synthetic> {
         "t-slot" => Some(t_slot()),
         "box-corner" => Some(box_corner()),
         "square-peg" => Some(square_peg()),
+        "tight-square-peg" => Some(tight_square_peg()),
         _ => None,
     }
 }
@@ -85,6 +93,7 @@ pub fn t_slot() -> Synthetic {
         ]),
         period: 0.1,
         tolerance: 3.0,
+        noise: Noise::SHIPPED,
     }
 }
 
@@ -115,6 +124,7 @@ pub fn box_corner() -> Synthetic {
         ]),
         period: 0.1,
         tolerance: 3.0,
+        noise: Noise::SHIPPED,
     }
 }
 
@@ -134,51 +144,14 @@ pub fn box_corner() -> Synthetic {
 /// split them. The lift makes the `depart` from the rim a translation (`depart` does not turn):
 /// the rim lets go in the turn's first frames, and the demonstrated motion there is the lift.
 pub fn square_peg() -> Synthetic {
-    const LIFT: f64 = 3.0;
-    let half = 15.0;
-    let depth = 30.0;
-    let tilt = 30f64.to_radians();
-    // The peg leaning back by `angle` with its lowest edge (peg frame x = 10, z = 0) at (x, z).
-    let leaning = |angle: f64, x: f64, z: f64| {
-        let (c, s) = (angle.cos(), angle.sin());
-        Pose::from_parts(
-            na::Translation3::new(x - 10.0 * c, 0.0, z + 10.0 * s),
-            na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
-        )
+    let task = TiltAndSlide {
+        half: 15.0,
+        tilt: 30f64.to_radians(),
+        // The rim 1.5 mm off, still within the contact tolerance: it lets go in the turn.
+        lift: 3.0,
+        drop: (12, 0),
+        lifting: (5, 0),
     };
-    // Leaning by `angle` with its far bottom edge (peg frame x = −10, z = 0) at (x, z).
-    let far_edge_at =
-        |angle: f64, x: f64, z: f64| leaning(angle, x + 20.0 * angle.cos(), z - 20.0 * angle.sin());
-    // Dropped along the near rim (its trailing face on the rim) until the far bottom edge is on
-    // the far wall: the lowest edge has moved `drop` along the trailing face.
-    let drop = (2.0 * half - 20.0 * tilt.cos()) / tilt.sin();
-    let (lowest_x, lowest_z) = (half - drop * tilt.sin(), -drop * tilt.cos());
-    let far_z = lowest_z + 20.0 * tilt.sin();
-    let mut frames = vec![
-        (leaning(tilt, 40.0, 20.0), 0),
-        // The lowest edge lands on the block's top (z = 0), right of the hole.
-        (leaning(tilt, 25.0, 0.0), 10),
-        // Slid left until it is on the near rim.
-        (leaning(tilt, half, 0.0), 10),
-        // Dropped in, the trailing face sliding down the near rim, to the far wall.
-        (leaning(tilt, lowest_x, lowest_z), 12),
-        // Lifted 3 mm, the far bottom edge sliding up the far wall (the rim 1.5 mm off, still
-        // within the contact tolerance: it lets go in the turn).
-        (far_edge_at(tilt, -half, far_z + LIFT), 5),
-    ];
-    // Turned upright about the far bottom edge in a second.
-    let turns = 10;
-    for k in 1..=turns {
-        frames.push((
-            far_edge_at(tilt * (1.0 - k as f64 / turns as f64), -half, far_z + LIFT),
-            1,
-        ));
-    }
-    // Pushed down the far wall to the hole's floor and held there.
-    let seated = Pose::translation(10.0 - half, 0.0, -depth);
-    frames.push((seated, 12));
-    frames.push((seated, 5));
-    let w = [-40.0, -half, half, 40.0];
     Synthetic {
         name: "square-peg",
         description: "A 20 mm square peg into a 30 mm wide, 30 mm deep blind square hole by \
@@ -189,13 +162,131 @@ pub fn square_peg() -> Synthetic {
                       wall to the bottom.",
         held_name: "peg",
         environment_name: "block",
-        held: shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0]),
-        environment: shapes::rectilinear(&w, &w, &[-depth - 10.0, -depth, 0.0], |i, j, k| {
-            k == 0 || !(i == 1 && j == 1)
-        }),
-        truth: keyframes(&frames),
+        held: TiltAndSlide::peg(),
+        environment: task.block(),
+        truth: task.frames(),
         period: 0.1,
         tolerance: 2.5,
+        noise: Noise::SHIPPED,
+    }
+}
+
+/// A 20 mm square peg into a blind square hole 20.5 mm wide (0.25 mm clearance per side) and
+/// 30 mm deep by tilt-and-slide. Leaning back 5° (its top towards +x; a 20 mm peg in a 20.5 mm
+/// hole meets the far wall inside the hole only below 12.7°), its lowest edge is set down beside
+/// the hole and slid to the near rim, where its corners (y = ±10) come within 0.25 mm of the
+/// rim's saddle corners (y = ±10.25); it drops in along the near rim until its far bottom edge
+/// meets the far wall (the two-point contact); it is lifted 2.5 mm, that edge sliding up the
+/// far wall, until the rim is 0.2 mm off (twice the tolerance: at 5° the trailing face leaves
+/// the rim at only 0.087 mm per mm of lift); it is turned upright about that edge (the near
+/// bottom edge swings through 20 mm, inside the hole), which lays its leading face flat on the
+/// far wall; and it is pushed down that wall to the floor. The small tilt keeps the turning edge
+/// deep enough below the far rim that the leading face comes within the tolerance of the rim
+/// only at the end of the turn.
+pub fn tight_square_peg() -> Synthetic {
+    let task = TiltAndSlide {
+        half: 10.25,
+        tilt: 5f64.to_radians(),
+        // The far bottom edge 2.3 mm below the rim then, the near rim 0.2 mm open.
+        lift: 2.5,
+        drop: (10, 4),
+        lifting: (5, 3),
+    };
+    Synthetic {
+        name: "tight-square-peg",
+        description: "A 20 mm square peg into a 20.5 mm wide (0.25 mm clearance per side), 30 mm \
+                      deep blind square hole by tilt-and-slide: leaning back 5 degrees, its \
+                      lowest edge set down beside the hole and slid to the near rim, dropped in \
+                      along that rim until its far bottom edge meets the far wall, turned \
+                      upright about that edge (leaving the rim) until its face lies on the far \
+                      wall, and pushed down the far wall to the bottom.",
+        held_name: "peg",
+        environment_name: "block",
+        held: TiltAndSlide::peg(),
+        environment: task.block(),
+        truth: task.frames(),
+        period: 0.1,
+        tolerance: 0.1,
+        // A tracker good enough for a 0.25 mm clearance: well below it, and below the tolerance.
+        noise: Noise::new(0.03, 0.03),
+    }
+}
+
+/// The square pegs' demonstration: a 20 mm square peg, leaning back by `tilt` (its top towards
+/// +x), into a blind square hole `2 × half` wide and 30 mm deep. Its lowest edge is set down
+/// beside the hole and slid to the near rim; it drops in, its trailing face sliding down the
+/// near rim, until its far bottom edge meets the far wall (the two-point contact); it is lifted
+/// by `lift`, that edge sliding up the far wall; it is turned upright about that edge in a
+/// second, which lays its leading face flat on the far wall; and it is pushed down that wall to
+/// the floor. `drop` and `lifting` are the frames of the drop and the lift and of a hold after
+/// each.
+struct TiltAndSlide {
+    half: f64,
+    tilt: f64,
+    lift: f64,
+    drop: (usize, usize),
+    lifting: (usize, usize),
+}
+
+impl TiltAndSlide {
+    const DEPTH: f64 = 30.0;
+
+    fn peg() -> TriangleMesh {
+        shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0])
+    }
+
+    fn block(&self) -> TriangleMesh {
+        let w = [-40.0, -self.half, self.half, 40.0];
+        let depth = Self::DEPTH;
+        shapes::rectilinear(&w, &w, &[-depth - 10.0, -depth, 0.0], |i, j, k| {
+            k == 0 || !(i == 1 && j == 1)
+        })
+    }
+
+    fn frames(&self) -> Vec<Pose> {
+        let (half, tilt) = (self.half, self.tilt);
+        // The peg leaning back by `angle` with its lowest edge (peg frame x = 10, z = 0) at (x, z).
+        let leaning = |angle: f64, x: f64, z: f64| {
+            let (c, s) = (angle.cos(), angle.sin());
+            Pose::from_parts(
+                na::Translation3::new(x - 10.0 * c, 0.0, z + 10.0 * s),
+                na::UnitQuaternion::from_axis_angle(&na::Vector3::y_axis(), angle),
+            )
+        };
+        // Leaning by `angle` with its far bottom edge (peg frame x = −10, z = 0) at (x, z).
+        let far_edge_at = |angle: f64, x: f64, z: f64| {
+            leaning(angle, x + 20.0 * angle.cos(), z - 20.0 * angle.sin())
+        };
+        // Dropped along the near rim until the far bottom edge is on the far wall: the lowest
+        // edge has moved `drop` along the trailing face.
+        let drop = (2.0 * half - 20.0 * tilt.cos()) / tilt.sin();
+        let (lowest_x, lowest_z) = (half - drop * tilt.sin(), -drop * tilt.cos());
+        let lifted_z = lowest_z + 20.0 * tilt.sin() + self.lift;
+        let mut frames = vec![
+            (leaning(tilt, 40.0, 20.0), 0),
+            // The lowest edge lands on the block's top (z = 0), right of the hole.
+            (leaning(tilt, 25.0, 0.0), 10),
+            // Slid left until it is on the near rim.
+            (leaning(tilt, half, 0.0), 10),
+        ];
+        let mut reach = |pose: Pose, (steps, hold): (usize, usize)| {
+            frames.push((pose, steps));
+            if hold > 0 {
+                frames.push((pose, hold));
+            }
+        };
+        reach(leaning(tilt, lowest_x, lowest_z), self.drop);
+        reach(far_edge_at(tilt, -half, lifted_z), self.lifting);
+        let turns = 10;
+        for k in 1..=turns {
+            let angle = tilt * (1.0 - k as f64 / turns as f64);
+            frames.push((far_edge_at(angle, -half, lifted_z), 1));
+        }
+        // Pushed down the far wall to the hole's floor and held there.
+        let seated = Pose::translation(10.0 - half, 0.0, -Self::DEPTH);
+        frames.push((seated, 12));
+        frames.push((seated, 5));
+        keyframes(&frames)
     }
 }
 

@@ -182,6 +182,33 @@ fn the_square_peg_example_compiles_to_land_slide_drop_turn_and_push_down() {
 }
 
 #[test]
+fn the_tight_square_peg_compiles_to_the_same_skills_through_a_quarter_millimetre_clearance() {
+    let (program, report) = compile(
+        "tight-square-peg",
+        &root().join("examples/tight-square-peg/scene.toml"),
+        &[],
+    );
+    // The wide hole's sequence: land, slide to the rim, drop in, meet the far wall, leave the
+    // rim, turn the face onto the far wall, push down to the floor.
+    assert_eq!(
+        statements(&report).join(", "),
+        "make_contact, slide, move, make_contact, depart, make_contact_rot, make_contact"
+    );
+    // The state at the rim is the singular one where the lowest edge's corners, 0.25 mm from
+    // the rim's corners, lie on the rim edge.
+    let rim = program
+        .lines()
+        .find(|l| l.starts_with("# inserted"))
+        .expect("an inserted singular state");
+    assert!(
+        rim.contains("singular VertexEdge v4-e13") && rim.contains("singular VertexEdge v5-e13"),
+        "{rim}"
+    );
+    insta::assert_snapshot!("tight_square_peg_program", program);
+    insta::assert_json_snapshot!("tight_square_peg_report", report);
+}
+
+#[test]
 fn nothing_is_written_when_compiling_fails() {
     let dir = scratch("failure");
     let program = dir.join("program.skill");

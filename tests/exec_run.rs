@@ -244,7 +244,7 @@ fn the_compiled_shipped_examples_run_to_success() {
         let expected = match name {
             "t-slot" => 4,
             "box-corner" => 3,
-            "square-peg" => 7,
+            "square-peg" | "tight-square-peg" => 7,
             other => panic!("a new shipped example `{other}`: say how many statements it runs"),
         };
         // Unperturbed, every statement reaches its state without a recovery.

@@ -17,7 +17,12 @@ fn statements(name: &str, noise: Noise, seed: u64) -> Vec<Statement> {
 
 #[test]
 fn every_seed_is_right_up_to_one_millimetre_and_half_a_degree() {
-    for name in EXAMPLES {
+    // Not the tight square peg: a 0.25 mm clearance cannot be told from contact through 1 mm
+    // of noise (its own test is below; BENCHMARKS.md has its figures).
+    for name in EXAMPLES
+        .into_iter()
+        .filter(|&name| name != "tight-square-peg")
+    {
         let truth = statements(name, Noise::NONE, 0);
         assert!(truth.len() >= 3, "{name}: {truth:?}");
         for (mm, deg) in [(0.5, 0.25), (1.0, 0.5)] {
@@ -29,6 +34,21 @@ fn every_seed_is_right_up_to_one_millimetre_and_half_a_degree() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn the_tight_square_peg_is_right_for_every_seed_at_its_trackers_noise() {
+    // Its shipped recording's 0.03 mm / 0.03°, against a 0.1 mm tolerance and 0.25 mm of
+    // clearance on each side.
+    let truth = statements("tight-square-peg", Noise::NONE, 0);
+    assert_eq!(truth.len(), 7, "{truth:?}");
+    for seed in 1..=10 {
+        assert_eq!(
+            statements("tight-square-peg", Noise::new(0.03, 0.03), seed),
+            truth,
+            "seed {seed}"
+        );
     }
 }
 

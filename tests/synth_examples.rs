@@ -6,15 +6,14 @@ use std::path::Path;
 use apo::analysis::Analyzer;
 use apo::contact::ContactSettings;
 use apo::geom::Polyhedron;
-use apo::synth::{synthetic, Noise, EXAMPLES};
+use apo::synth::{synthetic, EXAMPLES};
 
 #[test]
 fn the_shipped_example_files_are_the_generators_output() {
     for name in EXAMPLES {
         let dir = std::env::temp_dir().join(format!("apo-synth-{}-{name}", std::process::id()));
         let demo = synthetic(name).expect("example");
-        demo.write_scene(&dir, Noise::new(0.15, 0.15), 7)
-            .expect("write");
+        demo.write_scene(&dir, demo.noise, 7).expect("write");
         let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("examples")
             .join(name);
@@ -104,6 +103,24 @@ fn the_square_peg_is_tilted_slid_dropped_turned_upright_and_pushed_down() {
             "t(1,2,0) r(1,2,0)", // lifting: the rim 1 mm off, within the 2.5 mm tolerance
             "t(2,1,0) r(2,1,0)", // turning about the far bottom edge, the rim left behind
             "t(2,1,0) r(1,2,0)", // upright, leading face flat on the far wall
+            "t(1,2,0) r(0,3,0)", // on the floor against the far wall
+        ]
+    );
+}
+
+#[test]
+fn the_tight_square_peg_goes_through_the_wide_ones_states_with_a_quarter_millimetre_to_spare() {
+    assert_eq!(
+        indices_at("tight-square-peg", &[1, 15, 21, 27, 33, 41, 47, 58, 68]),
+        [
+            "t(3,0,0) r(3,0,0)", // free
+            "t(2,1,0) r(2,1,0)", // lowest edge on the block's top
+            "t(3,0,0) r(3,0,0)", // that edge on the near rim (singular, corners 0.25 mm inside)
+            "t(2,1,0) r(2,1,0)", // trailing face sliding down the near rim
+            "t(1,2,0) r(1,2,0)", // two-point: near rim and far bottom edge on the far wall
+            "t(2,1,0) r(2,1,0)", // lifted 1.5 mm: the rim 0.2 mm off, outside the 0.1 mm
+            "t(2,1,0) r(2,1,0)", // turning about the far bottom edge
+            "t(2,1,0) r(1,2,0)", // upright, leading face flat on the far wall, 0.5 mm from the near one
             "t(1,2,0) r(0,3,0)", // on the floor against the far wall
         ]
     );

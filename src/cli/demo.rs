@@ -21,7 +21,7 @@ pub fn run(name: &str, out: &Path) -> miette::Result<Output> {
     let mut stdout = String::new();
     stdout.push_str(&format!(
         "1. demonstration: {}",
-        example::run(name, &demo_dir, "0.15,0.15", 7, None)?
+        example::run(name, &demo_dir, None, 7, None)?
     ));
 
     let scene = demo_dir.join("scene.toml");

@@ -1,4 +1,5 @@
-//! `apo example NAME DIR [--noise MM,DEG] [--seed N]`: writes a shipped synthetic task.
+//! `apo example NAME DIR [--noise MM,DEG] [--seed N]`: writes a shipped synthetic task (with
+//! its shipped recording's noise unless told otherwise).
 
 use std::path::Path;
 
@@ -9,7 +10,7 @@ use crate::synth::{synthetic, Noise, EXAMPLES};
 pub fn run(
     name: &str,
     dir: &Path,
-    noise: &str,
+    noise: Option<&str>,
     seed: u64,
     frames: Option<usize>,
 ) -> miette::Result<String> {
@@ -24,7 +25,10 @@ pub fn run(
         Some(frames) => demo.resampled(frames),
         None => demo,
     };
-    let noise = parse_noise(noise)?;
+    let noise = match noise {
+        Some(text) => parse_noise(text)?,
+        None => demo.noise,
+    };
     demo.write_scene(dir, noise, seed)
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write the example into {}", dir.display()))?;

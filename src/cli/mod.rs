@@ -72,13 +72,14 @@ pub enum Command {
     },
     /// Write a shipped example task (models, noisy trajectory, scene file) into a directory.
     Example {
-        /// One of: t-slot, box-corner, square-peg.
+        /// One of: t-slot, box-corner, square-peg, tight-square-peg.
         name: String,
         /// The directory to write into (created if missing).
         dir: PathBuf,
-        /// Tracking noise as `POSITION_MM,ANGLE_DEG` standard deviations.
-        #[arg(long, default_value = "0.15,0.15")]
-        noise: String,
+        /// Tracking noise as `POSITION_MM,ANGLE_DEG` standard deviations (default: the
+        /// shipped recording's, 0.15,0.15; 0.03,0.03 for tight-square-peg).
+        #[arg(long)]
+        noise: Option<String>,
         /// Seed of the noise.
         #[arg(long, default_value_t = 7)]
         seed: u64,
@@ -328,7 +329,7 @@ pub fn execute(cli: Cli, live: &mut dyn Write) -> miette::Result<Output> {
             noise,
             seed,
             frames,
-        } => Output::success(example::run(&name, &dir, &noise, seed, frames)?),
+        } => Output::success(example::run(&name, &dir, noise.as_deref(), seed, frames)?),
         Command::Fmt { program, check } => skill::fmt(&program, check),
         Command::Check { program, tolerance } => skill::check(&program, tolerance),
         Command::Lsp { tolerance } => {
