@@ -221,3 +221,23 @@ fn a_tilted_peg_bottom_on_the_rim_of_a_zero_clearance_hole_touches_at_both_rim_c
     }
     assert!(set.groups.is_empty(), "{:?}", set.groups);
 }
+
+#[test]
+fn a_pairs_geometry_at_a_pose_is_the_detected_one_on_the_real_recording() {
+    // Pose correction evaluates only a pair's own features at each step; detection places the
+    // whole held body. Both must give the same numbers, to the last bit.
+    let recording = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/apo-viewer/peg_in_hole.pose.list");
+    let scene = apo::analysis::Scene::load(&recording, Some(3.5)).expect("recording loads");
+    let (held, environment) = (scene.analyzer.held(), scene.analyzer.environment());
+    let mut kinds_seen = std::collections::BTreeSet::new();
+    for frame in &scene.demonstration.frames {
+        let pose = frame.held_in_environment;
+        for c in detect(held, environment, &pose, scene.analyzer.settings()).contacts {
+            let at = apo::contact::evaluate(held, environment, &pose, c.pair()).expect("geometry");
+            assert_eq!((at.point, at.normal, at.gap), (c.point, c.normal, c.gap));
+            kinds_seen.insert(c.kind);
+        }
+    }
+    assert_eq!(kinds_seen.len(), 3, "VF, FV and EE all occur");
+}

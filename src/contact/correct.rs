@@ -3,7 +3,7 @@
 //! pose near the observed one can satisfy together with the others.
 
 use super::detect::evaluate;
-use super::{ContactKind, ContactSet, Feature, PlacedHeld};
+use super::{ContactKind, ContactSet, Feature};
 use crate::geom::{na, Point, Polyhedron, Pose, Vector};
 
 type Pair = (ContactKind, Feature, Feature);
@@ -57,8 +57,9 @@ pub fn correct(
     pairs.sort_unstable();
     pairs.dedup();
     let mut dropped = Vec::new();
+    let mut outcome = solve(held, env, pose, &pairs, limits);
     loop {
-        let suspects = match solve(held, env, pose, &pairs, limits) {
+        let suspects = match outcome {
             Solve::Converged(corrected) => {
                 return Correction {
                     pose: corrected,
@@ -68,8 +69,10 @@ pub fn correct(
             }
             Solve::Failed(suspects) => suspects,
         };
-        let drop = choose_drop(held, env, pose, &pairs, &suspects, limits);
+        // The trial that chose the drop already solved the rest.
+        let (drop, rest) = choose_drop(held, env, pose, &pairs, &suspects, limits);
         dropped.push(pairs.remove(drop));
+        outcome = rest;
     }
 }
 
@@ -94,6 +97,7 @@ const SUSPECTS: usize = 6;
 
 /// The contact to give up: among the suspects, the one without which the rest hold with the
 /// smallest correction; failing that, the one without which the rest come closest to holding.
+/// With it, how the rest solved.
 fn choose_drop(
     held: &Polyhedron,
     env: &Polyhedron,
@@ -101,14 +105,17 @@ fn choose_drop(
     pairs: &[Pair],
     suspects: &[usize],
     limits: &CorrectionLimits,
-) -> usize {
-    let mut best: Option<(bool, f64, usize)> = None;
-    for &i in suspects.iter().take(SUSPECTS) {
-        let rest: Vec<Pair> = (0..pairs.len())
+) -> (usize, Solve) {
+    let without = |i: usize| -> Vec<Pair> {
+        (0..pairs.len())
             .filter(|&j| j != i)
             .map(|j| pairs[j])
-            .collect();
-        let (holds, score) = match solve(held, env, start, &rest, limits) {
+            .collect()
+    };
+    let mut best: Option<(bool, f64, usize, Solve)> = None;
+    for &i in suspects.iter().take(SUSPECTS) {
+        let outcome = solve(held, env, start, &without(i), limits);
+        let (holds, score) = match &outcome {
             Solve::Converged(pose) => {
                 let moved = pose * start.inverse();
                 (
@@ -119,17 +126,23 @@ fn choose_drop(
             }
             Solve::Failed(_) => (false, f64::INFINITY),
         };
-        let better = match best {
+        let better = match &best {
             None => true,
-            Some((best_holds, best_score, _)) => {
-                (holds && !best_holds) || (holds == best_holds && score < best_score)
+            Some((best_holds, best_score, _, _)) => {
+                (holds && !best_holds) || (holds == *best_holds && score < *best_score)
             }
         };
         if better {
-            best = Some((holds, score, i));
+            best = Some((holds, score, i, outcome));
         }
     }
-    best.map_or(suspects[0], |(_, _, i)| i)
+    match best {
+        Some((_, _, i, outcome)) => (i, outcome),
+        None => (
+            suspects[0],
+            solve(held, env, start, &without(suspects[0]), limits),
+        ),
+    }
 }
 
 enum Solve {
@@ -152,11 +165,11 @@ fn solve(
     let mut gaps = vec![0.0; pairs.len()];
     let mut first_gaps = Vec::new();
     let mut first_centre = Point::origin();
+    let mut rows: Vec<(Point, na::Unit<Vector>)> = Vec::with_capacity(pairs.len());
     for iteration in 0..ITERATIONS {
-        let placed = PlacedHeld::new(held, &pose);
-        let mut rows: Vec<(Point, na::Unit<Vector>)> = Vec::with_capacity(pairs.len());
-        for (i, &(kind, h, e)) in pairs.iter().enumerate() {
-            match evaluate(&placed, env, kind, h, e) {
+        rows.clear();
+        for (i, &pair) in pairs.iter().enumerate() {
+            match evaluate(held, env, &pose, pair) {
                 Some(c) => {
                     gaps[i] = c.gap;
                     rows.push((c.point, c.normal));
@@ -199,26 +212,30 @@ fn solve(
             * na::UnitQuaternion::from_scaled_axis(w)
             * na::Translation3::from(-centre);
         pose = about_centre * pose;
+        // The limits are a trust region: an iterate beyond them is no correction of this pose,
+        // and the contact that was furthest from holding is the one to give up.
+        if beyond_limits(&pose, start, &first_centre, limits) {
+            return Solve::Failed(worst_first(&first_gaps));
+        }
         if v.norm() <= limits.residual * 1e-8 && w.norm() * scale <= limits.residual * 1e-8 {
             break;
         }
     }
-    let placed = PlacedHeld::new(held, &pose);
-    for (i, &(kind, h, e)) in pairs.iter().enumerate() {
-        gaps[i] = evaluate(&placed, env, kind, h, e).map_or(f64::INFINITY, |c| c.gap);
+    for (i, &pair) in pairs.iter().enumerate() {
+        gaps[i] = evaluate(held, env, &pose, pair).map_or(f64::INFINITY, |c| c.gap);
     }
-    // How far the correction moved the contacts: large moves mean an inconsistent set, and the
-    // contact that was furthest from holding is the one to give up.
-    let moved = pose * start.inverse();
-    let too_far = (moved * first_centre - first_centre).norm() > limits.max_translation
-        || moved.rotation.angle() > limits.max_rotation;
-    if too_far {
-        Solve::Failed(worst_first(&first_gaps))
-    } else if gaps.iter().any(|g| g.abs() > limits.residual) {
+    if gaps.iter().any(|g| g.abs() > limits.residual) {
         Solve::Failed(worst_first(&gaps))
     } else {
         Solve::Converged(pose)
     }
+}
+
+/// Whether `pose` moved the contacts' centre `centre` (at `start`) further than the limits allow.
+fn beyond_limits(pose: &Pose, start: &Pose, centre: &Point, limits: &CorrectionLimits) -> bool {
+    let moved = pose * start.inverse();
+    (moved * centre - centre).norm() > limits.max_translation
+        || moved.rotation.angle() > limits.max_rotation
 }
 
 fn worst_first(gaps: &[f64]) -> Vec<usize> {

@@ -6,7 +6,9 @@ use std::collections::HashSet;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 
-use super::features::{edge_crossing, in_normal_cone, point_line, EdgeGeometry, PlacedHeld};
+use super::features::{
+    edge_crossing, in_normal_cone, point_line, EdgeCrossing, EdgeGeometry, PlacedHeld,
+};
 use super::{
     Contact, ContactKind, ContactSet, ContactSettings, Feature, SingularGroup, SingularKind,
 };
@@ -295,8 +297,10 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                if let Some(c) = self.edge_edge_contact(eh, ee) {
-                    if c.gap.abs() <= self.settings.tolerance && self.crosses_inside(eh, ee) {
+                if let Some((c, crossing)) = self.edge_edge_crossing(eh, ee) {
+                    if c.gap.abs() <= self.settings.tolerance
+                        && self.crosses_inside(eh, ee, &crossing)
+                    {
                         self.set.contacts.push(c);
                     }
                 }
@@ -304,16 +308,14 @@ impl<'a> Detector<'a> {
         }
     }
 
-    /// The closest points of the two edges lie inside both, away from their ends.
-    fn crosses_inside(&self, eh: usize, ee: usize) -> bool {
+    /// The closest points `x` of the two edges lie inside both, away from their ends.
+    fn crosses_inside(&self, eh: usize, ee: usize, x: &EdgeCrossing) -> bool {
         let mu = self.settings.boundary_tolerance;
         let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
-        edge_crossing(h, e, self.slack).is_some_and(|x| {
-            x.held_parameter >= mu
-                && x.held_parameter <= h.vector().norm() - mu
-                && x.env_parameter >= mu
-                && x.env_parameter <= e.vector().norm() - mu
-        })
+        x.held_parameter >= mu
+            && x.held_parameter <= h.vector().norm() - mu
+            && x.env_parameter >= mu
+            && x.env_parameter <= e.vector().norm() - mu
     }
 
     /// A VF contact of held vertex `v` on environment face `f`, if the held body near `v` lies
@@ -435,16 +437,22 @@ impl<'a> Detector<'a> {
     /// An EE contact of two convex, non-parallel edges whose wedges lie on either side of the
     /// common normal.
     fn edge_edge_contact(&self, eh: usize, ee: usize) -> Option<Contact> {
+        self.edge_edge_crossing(eh, ee).map(|(c, _)| c)
+    }
+
+    /// [`Self::edge_edge_contact`] with the closest points of the edges' lines it came from.
+    fn edge_edge_crossing(&self, eh: usize, ee: usize) -> Option<(Contact, EdgeCrossing)> {
         if !self.held.shape.edges[eh].convex || !self.env.edges[ee].convex {
             return None;
         }
         let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
         // Edges parallel within the angle tolerance give no EE: their endpoints give VF/FV.
-        let c = edge_edge_geometry(h, e, eh, ee, self.slack)?;
+        let x = edge_crossing(h, e, self.slack)?;
+        let c = edge_edge_at(&x, eh, ee);
         let n = c.normal.into_inner();
         let valid = in_normal_cone(&n, &e.normals[0], &e.normals[1], self.slack)
             && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
-        valid.then_some(c)
+        valid.then_some((c, x))
     }
 }
 
@@ -491,8 +499,12 @@ fn supported_across_boundary(
 }
 
 fn vertex_face_geometry(held: &PlacedHeld, env: &Polyhedron, v: usize, f: usize) -> Contact {
+    vertex_face_at(held.vertices[v], env, v, f)
+}
+
+/// The VF contact of held vertex `v`, placed at `point`, on environment face `f`.
+fn vertex_face_at(point: Point, env: &Polyhedron, v: usize, f: usize) -> Contact {
     let face = &env.faces[f];
-    let point = held.vertices[v];
     Contact {
         kind: ContactKind::VF,
         held_feature: Feature::Vertex(v),
@@ -505,28 +517,33 @@ fn vertex_face_geometry(held: &PlacedHeld, env: &Polyhedron, v: usize, f: usize)
 }
 
 fn face_vertex_geometry(held: &PlacedHeld, env: &Polyhedron, u: usize, g: usize) -> Contact {
+    face_vertex_at(held.face_normals[g], held.face_offsets[g], env, u, g)
+}
+
+/// The FV contact of environment vertex `u` on held face `g`, placed with normal `held_normal`
+/// and plane offset `held_offset`.
+fn face_vertex_at(
+    held_normal: na::Unit<Vector>,
+    held_offset: f64,
+    env: &Polyhedron,
+    u: usize,
+    g: usize,
+) -> Contact {
     let point = env.vertices[u];
-    let held_normal = held.face_normals[g];
     Contact {
         kind: ContactKind::FV,
         held_feature: Feature::Face(g),
         env_feature: Feature::Vertex(u),
         point,
         normal: -held_normal,
-        gap: held_normal.dot(&point.coords) - held.face_offsets[g],
+        gap: held_normal.dot(&point.coords) - held_offset,
         group: None,
     }
 }
 
-fn edge_edge_geometry(
-    held: &EdgeGeometry,
-    env: &EdgeGeometry,
-    eh: usize,
-    ee: usize,
-    parallel_sine: f64,
-) -> Option<Contact> {
-    let x = edge_crossing(held, env, parallel_sine)?;
-    Some(Contact {
+/// The EE contact of held edge `eh` and environment edge `ee` whose lines' closest points are `x`.
+fn edge_edge_at(x: &EdgeCrossing, eh: usize, ee: usize) -> Contact {
+    Contact {
         kind: ContactKind::EE,
         held_feature: Feature::Edge(eh),
         env_feature: Feature::Edge(ee),
@@ -534,32 +551,35 @@ fn edge_edge_geometry(
         normal: x.normal,
         gap: x.normal.dot(&(x.held_point - x.env_point)),
         group: None,
-    })
+    }
 }
 
-/// The geometry (point, normal, gap) of a known feature pair at another pose, without any
-/// tolerance or validity test: what pose correction drives to zero gap.
+/// The geometry (point, normal, gap) of a known feature pair with the held body at `pose`,
+/// without any tolerance or validity test: what pose correction drives to zero gap. Only the
+/// pair's own features are placed, by the same arithmetic as [`PlacedHeld`] (pose correction
+/// evaluates a few pairs many times).
 pub(crate) fn evaluate(
-    held: &PlacedHeld,
+    held: &Polyhedron,
     env: &Polyhedron,
-    kind: ContactKind,
-    held_feature: Feature,
-    env_feature: Feature,
+    pose: &Pose,
+    (kind, held_feature, env_feature): (ContactKind, Feature, Feature),
 ) -> Option<Contact> {
     match (kind, held_feature, env_feature) {
         (ContactKind::VF, Feature::Vertex(v), Feature::Face(f)) => {
-            Some(vertex_face_geometry(held, env, v, f))
+            Some(vertex_face_at(pose * held.vertices[v], env, v, f))
         }
         (ContactKind::FV, Feature::Face(g), Feature::Vertex(u)) => {
-            Some(face_vertex_geometry(held, env, u, g))
+            let face = &held.faces[g];
+            let normal = PlacedHeld::face_normal(face, pose);
+            let offset = PlacedHeld::face_offset(face, &normal, pose);
+            Some(face_vertex_at(normal, offset, env, u, g))
         }
-        (ContactKind::EE, Feature::Edge(eh), Feature::Edge(ee)) => edge_edge_geometry(
-            &EdgeGeometry::of_held(held, eh),
+        (ContactKind::EE, Feature::Edge(eh), Feature::Edge(ee)) => edge_crossing(
+            &EdgeGeometry::of_held_at(held, pose, eh),
             &EdgeGeometry::of_environment(env, ee),
-            eh,
-            ee,
             DEGENERATE_SINE,
-        ),
+        )
+        .map(|x| edge_edge_at(&x, eh, ee)),
         _ => None,
     }
 }

@@ -1,7 +1,7 @@
 //! Feature geometry of the held polyhedron placed in the environment frame, and the exact
 //! per-pair tests (distance, containment, neighbourhood) that contact detection is built from.
 
-use crate::geom::{na, Point, Polyhedron, Pose, Vector};
+use crate::geom::{na, Face, Point, Polyhedron, Pose, Vector};
 
 /// The held polyhedron's vertices, face planes and edges in the environment frame.
 pub struct PlacedHeld<'a> {
@@ -18,13 +18,13 @@ impl<'a> PlacedHeld<'a> {
         let face_normals: Vec<_> = shape
             .faces
             .iter()
-            .map(|f| na::Unit::new_unchecked(pose.rotation * f.normal.into_inner()))
+            .map(|f| PlacedHeld::face_normal(f, pose))
             .collect();
         let face_offsets = shape
             .faces
             .iter()
             .zip(&face_normals)
-            .map(|(f, n)| f.offset + n.dot(&pose.translation.vector))
+            .map(|(f, n)| PlacedHeld::face_offset(f, n, pose))
             .collect();
         PlacedHeld {
             shape,
@@ -33,6 +33,16 @@ impl<'a> PlacedHeld<'a> {
             face_normals,
             face_offsets,
         }
+    }
+
+    /// The outward normal of held face `face` at `pose`.
+    pub fn face_normal(face: &Face, pose: &Pose) -> na::Unit<Vector> {
+        na::Unit::new_unchecked(pose.rotation * face.normal.into_inner())
+    }
+
+    /// The plane offset of held face `face` at `pose`, whose normal there is `normal`.
+    pub fn face_offset(face: &Face, normal: &na::Unit<Vector>, pose: &Pose) -> f64 {
+        face.offset + normal.dot(&pose.translation.vector)
     }
 
     /// Whether an environment-frame point projects into held face `face` (within `margin`).
@@ -70,6 +80,18 @@ impl EdgeGeometry {
             start: held.vertices[e.vertices[0]],
             end: held.vertices[e.vertices[1]],
             normals: e.faces.map(|f| held.face_normals[f].into_inner()),
+        }
+    }
+
+    /// [`Self::of_held`] for one edge of `held` at `pose`, without placing the rest.
+    pub fn of_held_at(held: &Polyhedron, pose: &Pose, edge: usize) -> EdgeGeometry {
+        let e = &held.edges[edge];
+        EdgeGeometry {
+            start: pose * held.vertices[e.vertices[0]],
+            end: pose * held.vertices[e.vertices[1]],
+            normals: e
+                .faces
+                .map(|f| PlacedHeld::face_normal(&held.faces[f], pose).into_inner()),
         }
     }
 

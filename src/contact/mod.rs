@@ -27,8 +27,7 @@ pub fn evaluate(
     pose: &crate::geom::Pose,
     pair: (ContactKind, Feature, Feature),
 ) -> Option<Contact> {
-    let placed = PlacedHeld::new(held, pose);
-    detect::evaluate(&placed, environment, pair.0, pair.1, pair.2)
+    detect::evaluate(held, environment, pose, pair)
 }
 
 /// The three kinds of polyhedral point contact.
