@@ -1,6 +1,9 @@
 //! The checker's view of the real contact analysis: a [`GeometrySource`] that loads the
-//! program's scene with [`crate::analysis::Scene`] and answers [`StateGeometry`] queries with
-//! the analyzer (contacts, pose correction, indices).
+//! program's scene with [`crate::analysis::Scene`] (or takes the polyhedra of one already
+//! loaded) and answers [`StateGeometry`] queries with the analyzer (contacts, pose correction,
+//! indices).
+
+use std::path::Path;
 
 use super::facts::{ContactFact, GeometryFailure, StateFacts, StateGeometry};
 use super::scene::{GeometrySource, SceneInfo};
@@ -21,6 +24,36 @@ impl GeometrySource for AnalysisGeometry {
         Ok(Box::new(AnalyzedStates {
             analyzer: loaded.analyzer,
             millimetres_per_unit,
+        }))
+    }
+}
+
+/// The scene at `path`, already loaded with `analyzer` (scene units of `millimetres_per_unit`
+/// mm), opened without reading its demonstration again: a fresh analyzer on the same polyhedra
+/// and settings, as loading it would give. Any other scene is loaded as [`AnalysisGeometry`]
+/// loads it, at the analyzer's tolerance. What `apo compile` checks each program it emits with
+/// (a dense stream's trajectories take longer to read than the program to check).
+pub struct LoadedGeometry<'a> {
+    pub path: &'a Path,
+    pub analyzer: &'a Analyzer,
+    pub millimetres_per_unit: f64,
+}
+
+impl GeometrySource for LoadedGeometry<'_> {
+    fn open(&mut self, scene: &SceneInfo) -> Result<Box<dyn StateGeometry>, GeometryFailure> {
+        let canonical = |path: &Path| path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if canonical(&scene.path) != canonical(self.path) {
+            let tolerance = Some(self.analyzer.settings().tolerance);
+            return AnalysisGeometry { tolerance }.open(scene);
+        }
+        let analyzer = Analyzer::new(
+            self.analyzer.held().clone(),
+            self.analyzer.environment().clone(),
+            *self.analyzer.settings(),
+        );
+        Ok(Box::new(AnalyzedStates {
+            analyzer,
+            millimetres_per_unit: self.millimetres_per_unit,
         }))
     }
 }

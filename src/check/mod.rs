@@ -22,7 +22,7 @@ pub use facts::{
     ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry,
     Triple,
 };
-pub use geometry::AnalysisGeometry;
+pub use geometry::{AnalysisGeometry, LoadedGeometry};
 pub use replay::state_pose;
 pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, SceneInfo};
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};

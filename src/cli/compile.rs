@@ -8,7 +8,7 @@ use miette::{miette, IntoDiagnostic, WrapErr};
 
 use super::Output;
 use crate::analysis::{Scene, ToleranceChoice};
-use crate::check::{check_program, AnalysisGeometry};
+use crate::check::{check_program, LoadedGeometry};
 use crate::recognize::{
     analyse_frames, program, recognize_analysed, AnalysedFrames, ProgramContext, Recognition,
     RecognizerSettings,
@@ -34,13 +34,13 @@ fn recognise(
     let (mut scene, choice) = Scene::load_estimating(demo, tolerance)?;
     let settings =
         RecognizerSettings::from_table(&scene.demonstration.compile, &scene.demonstration.source)?;
-    let analysed = analyse(&mut scene)?;
-    let recognition = recognize_analysed(&mut scene, analysed.clone(), &settings, &[])?;
+    let analysed = analyse(&mut scene, &settings)?;
+    let recognition = recognize_analysed(&mut scene, &analysed, &settings, &[])?;
     Ok((scene, settings, choice, analysed, recognition))
 }
 
 /// Every frame analysed, with a progress bar for long streams (when stderr is a terminal).
-fn analyse(scene: &mut Scene) -> miette::Result<AnalysedFrames> {
+fn analyse(scene: &mut Scene, settings: &RecognizerSettings) -> miette::Result<AnalysedFrames> {
     let frames = scene.demonstration.frames.len();
     let bar = (frames >= LONG_INPUT && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(frames as u64);
@@ -52,7 +52,7 @@ fn analyse(scene: &mut Scene) -> miette::Result<AnalysedFrames> {
         );
         bar
     });
-    let analysed = analyse_frames(scene, &mut |done, _| {
+    let analysed = analyse_frames(scene, settings, &mut |done, _| {
         if let Some(bar) = &bar {
             bar.set_position(done as u64);
         }
@@ -148,8 +148,10 @@ pub fn compile(
             .wrap_err_with(|| format!("cannot write {}", output.display()))?;
         let checked = check_program(
             &staged,
-            &mut AnalysisGeometry {
-                tolerance: Some(tolerance),
+            &mut LoadedGeometry {
+                path: &scene.demonstration.source,
+                analyzer: &scene.analyzer,
+                millimetres_per_unit: units.in_metres() * 1e3,
             },
         );
         let report = match checked {
@@ -172,9 +174,9 @@ pub fn compile(
                     "repair: merged s{id} (frames {first}-{last}) into its neighbour: {reason}\n"
                 ));
                 absorbed.push(first);
-                // The frames' analyses stand; only the segmentation changes.
-                recognition =
-                    recognize_analysed(&mut scene, analysed.clone(), &settings, &absorbed)?;
+                // The frames' analyses and their temporal choice stand; only the segmentation
+                // changes.
+                recognition = recognize_analysed(&mut scene, &analysed, &settings, &absorbed)?;
             }
             _ => {
                 let _ = std::fs::remove_file(&staged);

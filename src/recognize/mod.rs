@@ -22,6 +22,7 @@ mod segment;
 mod settings;
 mod singular;
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 use serde_json::{json, Value};
@@ -178,8 +179,8 @@ pub fn recognize_with_progress(
     settings: &RecognizerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Recognition, RecognizeError> {
-    let analysed = analyse_frames(scene, progress)?;
-    recognize_analysed(scene, analysed, settings, &[])
+    let analysed = analyse_frames(scene, settings, progress)?;
+    recognize_analysed(scene, &analysed, settings, &[])
 }
 
 /// The error of a frame whose contact set could not be analysed.
@@ -195,19 +196,82 @@ fn dof_error(
     }
 }
 
-/// Every frame of a demonstration analysed on its own, grouped into runs of one relation: the
-/// expensive part of recognition, kept so that a repair can segment again without it.
-#[derive(Clone)]
+/// Every frame of a demonstration analysed, grouped into runs of one relation, with contacts
+/// chosen with their neighbours in time (`explain`): the expensive part of recognition, and
+/// the same whatever a repair later merges, so kept for the repairs to segment again.
 pub struct AnalysedFrames {
     runs: Vec<segment::Run>,
-    builder: RunBuilder,
+    /// The segments of the first segmentation that took a neighbour's explanation.
+    explained: Vec<Merge>,
+    /// Each relation's feature pairs (to analyse a representative frame onto them again).
+    relation_pairs: HashMap<usize, Vec<(ContactKind, Feature, Feature)>>,
 }
 
-/// Analyses every frame of `scene`, calling `progress(done, total)` as it goes.
+/// How frames are segmented: the length a rotation counts with, the persistence rule and the
+/// geometry cones are compared on.
+struct SegmentationRules {
+    rotation_length: f64,
+    persistence: segment::Persistence,
+    held: crate::geom::Polyhedron,
+    environment: crate::geom::Polyhedron,
+    tolerance: f64,
+    cone_tolerance: f64,
+}
+
+impl SegmentationRules {
+    fn new(scene: &Scene, settings: &RecognizerSettings) -> SegmentationRules {
+        let (frames, analyzer) = (&scene.demonstration.frames, &scene.analyzer);
+        let held = analyzer.held().clone();
+        let rotation_length = settings
+            .rotation_length
+            .unwrap_or_else(|| half_diagonal(&held));
+        let duration = match (
+            frames.first().and_then(|f| f.time),
+            frames.last().and_then(|f| f.time),
+        ) {
+            (Some(a), Some(b)) => Some(b - a),
+            _ => None,
+        };
+        let persistence = segment::Persistence {
+            threshold: settings.persistence(frames.len(), duration),
+            counted: (duration.is_none() && settings.min_state_frames.is_none())
+                .then(|| {
+                    distinct_poses(
+                        frames,
+                        analyzer.settings().tolerance * DISTINCT_POSE,
+                        rotation_length,
+                    )
+                })
+                .flatten(),
+        };
+        SegmentationRules {
+            rotation_length,
+            persistence,
+            held,
+            environment: analyzer.environment().clone(),
+            tolerance: analyzer.settings().tolerance,
+            cone_tolerance: settings.cone_tolerance,
+        }
+    }
+
+    fn geometry(&self) -> Geometry<'_> {
+        Geometry {
+            held: &self.held,
+            environment: &self.environment,
+            tolerance: self.tolerance,
+            cone_tolerance: self.cone_tolerance,
+        }
+    }
+}
+
+/// Analyses every frame of `scene`, calling `progress(done, total)` as it goes, and chooses
+/// contacts with their neighbours in time over a first segmentation.
 pub fn analyse_frames(
     scene: &mut Scene,
+    settings: &RecognizerSettings,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<AnalysedFrames, RecognizeError> {
+    let rules = SegmentationRules::new(scene, settings);
     let Scene {
         demonstration,
         analyzer,
@@ -230,81 +294,69 @@ pub fn analyse_frames(
     }
     progress(frames.len(), frames.len());
     let (runs, builder) = builder.split();
-    Ok(AnalysedFrames { runs, builder })
+    let mut equivalence = Equivalence::new(rules.geometry());
+    let number = |index: usize| frames[index].number;
+    let (segments, _) = segment::segment(&runs, &mut equivalence, &rules.persistence, &[], number);
+    let recording = explain::Recording {
+        frames,
+        rotation_length: rules.rotation_length,
+    };
+    let (runs, explained, relation_pairs) = explain::explain(
+        runs, &segments, builder, analyzer, &recording,
+    )
+    .map_err(|(index, error)| dof_error(&demonstration.source, frames[index].number)(error))?;
+    Ok(AnalysedFrames {
+        runs,
+        explained,
+        relation_pairs,
+    })
 }
 
-/// Recognition from frames already analysed (by [`analyse_frames`] on the same scene), with the
-/// states that hold the frames numbered in `absorbed` merged into their preceding state (the
-/// following one for the first): how `apo compile` repairs a program that `apo check` rejects
-/// for one of its states.
+/// Recognition from frames already analysed (by [`analyse_frames`] on the same scene with the
+/// same settings), with the states that hold the frames numbered in `absorbed` merged into their
+/// preceding state (the following one for the first): how `apo compile` repairs a program that
+/// `apo check` rejects for one of its states.
 pub fn recognize_analysed(
     scene: &mut Scene,
-    analysed: AnalysedFrames,
+    analysed: &AnalysedFrames,
     settings: &RecognizerSettings,
     absorbed: &[usize],
 ) -> Result<Recognition, RecognizeError> {
+    let rules = SegmentationRules::new(scene, settings);
     let Scene {
         demonstration,
         analyzer,
     } = scene;
     let frames = &demonstration.frames;
     let dof_error = |frame: usize| dof_error(&demonstration.source, frame);
-    let AnalysedFrames { runs, builder } = analysed;
-    let held = analyzer.held().clone();
-    let environment = analyzer.environment().clone();
-    let rotation_length = settings
-        .rotation_length
-        .unwrap_or_else(|| half_diagonal(&held));
-
-    let duration = match (
-        frames.first().and_then(|f| f.time),
-        frames.last().and_then(|f| f.time),
-    ) {
-        (Some(a), Some(b)) => Some(b - a),
-        _ => None,
-    };
-    let persistence = segment::Persistence {
-        threshold: settings.persistence(frames.len(), duration),
-        counted: (duration.is_none() && settings.min_state_frames.is_none())
-            .then(|| {
-                distinct_poses(
-                    frames,
-                    analyzer.settings().tolerance * DISTINCT_POSE,
-                    rotation_length,
-                )
-            })
-            .flatten(),
-    };
-    let geometry = Geometry {
-        held: &held,
-        environment: &environment,
-        tolerance: analyzer.settings().tolerance,
-        cone_tolerance: settings.cone_tolerance,
-    };
+    let AnalysedFrames {
+        runs,
+        explained,
+        relation_pairs,
+    } = analysed;
+    let rotation_length = rules.rotation_length;
+    let geometry = rules.geometry();
     let mut equivalence = Equivalence::new(geometry);
     let number = |index: usize| frames[index].number;
-    let (segments, _) = segment::segment(&runs, &mut equivalence, &persistence, &[], number);
-    let recording = explain::Recording {
-        frames,
-        rotation_length,
-    };
-    let (runs, explained, relation_pairs) =
-        explain::explain(runs, &segments, builder, analyzer, &recording)
-            .map_err(|(index, error)| dof_error(frames[index].number)(error))?;
     let absorbed: Vec<usize> = absorbed
         .iter()
         .filter_map(|&n| frames.iter().position(|f| f.number == n))
         .collect();
-    let (segments, mut merged) =
-        segment::segment(&runs, &mut equivalence, &persistence, &absorbed, number);
-    merged.extend(explained);
+    let (segments, mut merged) = segment::segment(
+        runs,
+        &mut equivalence,
+        &rules.persistence,
+        &absorbed,
+        number,
+    );
+    merged.extend(explained.iter().cloned());
     merged.sort_by_key(|m| m.frames);
-    let dropped = dropped_contacts(&runs, number);
+    let dropped = dropped_contacts(runs, number);
 
     let mut states: Vec<State> = Vec::new();
     let mut steps: Vec<Step> = Vec::new();
     for (k, seg) in segments.iter().enumerate() {
-        let (run, middle) = segment::representative(&runs, seg);
+        let (run, middle) = segment::representative(runs, seg);
         let frame = &frames[middle];
         let onto = run
             .and_then(|r| runs[r].explained_by)
