@@ -416,6 +416,17 @@ impl Gaussian {
         na::Vector3::new(self.next(), self.next(), self.next()) * sigma
     }
 
+    /// `pose` (a part's pose in the world) as a tracker sees it: shifted by `millimetres` per
+    /// axis and turned by `degrees` about a random axis, both standard deviations.
+    pub fn pose(&mut self, pose: &Pose, millimetres: f64, degrees: f64) -> Pose {
+        let axis = na::Unit::try_new(self.vector(1.0), 1e-12).unwrap_or(na::Vector3::x_axis());
+        let turn = na::UnitQuaternion::from_axis_angle(&axis, self.next() * degrees.to_radians());
+        Pose::from_parts(
+            na::Translation3::from(pose.translation.vector + self.vector(millimetres)),
+            turn * pose.rotation,
+        )
+    }
+
     /// The next standard normal sample.
     #[allow(clippy::should_implement_trait)]
     pub fn next(&mut self) -> f64 {

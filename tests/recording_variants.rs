@@ -35,16 +35,6 @@ fn recording() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/apo-viewer/peg_in_hole.pose.list")
 }
 
-/// `pose` with Gaussian noise: `millimetres` per axis, `degrees` about a random axis.
-fn noisy(pose: &Pose, random: &mut Gaussian, millimetres: f64, degrees: f64) -> Pose {
-    let axis = na::Unit::try_new(random.vector(1.0), 1e-12).unwrap_or(na::Vector3::x_axis());
-    let turn = na::UnitQuaternion::from_axis_angle(&axis, random.next() * degrees.to_radians());
-    Pose::from_parts(
-        na::Translation3::from(pose.translation.vector + random.vector(millimetres)),
-        turn * pose.rotation,
-    )
-}
-
 /// The noisy world poses of the peg and the hole, frame by frame.
 fn dense_poses() -> Vec<(Pose, Pose)> {
     let demonstration = apo::observe::load(&recording()).expect("the real recording loads");
@@ -52,8 +42,8 @@ fn dense_poses() -> Vec<(Pose, Pose)> {
     let mut poses = Vec::new();
     for scene in &demonstration.frames {
         for _ in 0..HOLD {
-            let peg = noisy(&scene.held_world, &mut random, 0.05, 0.03);
-            let hole = noisy(&scene.environment_world, &mut random, 0.05, 0.03);
+            let peg = random.pose(&scene.held_world, 0.05, 0.03);
+            let hole = random.pose(&scene.environment_world, 0.05, 0.03);
             poses.push((peg, hole));
         }
     }
@@ -302,7 +292,7 @@ fn the_real_recording_with_more_noise_compiles_to_the_papers_seven_statements() 
         let mut random = Gaussian::new(100 + seed);
         let poses: Vec<(Pose, Pose)> = sparse_poses()
             .iter()
-            .map(|(peg, hole)| (noisy(peg, &mut random, 0.3, 0.15), *hole))
+            .map(|(peg, hole)| (random.pose(peg, 0.3, 0.15), *hole))
             .collect();
         let list = write_pose_list(&dir.join("noisier.pose.list"), &poses);
         let (_, _, statements) = compile(&dir, &list, 1);
