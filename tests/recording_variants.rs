@@ -195,58 +195,73 @@ fn assert_statements(statements: &[(String, usize)], expected: &[(&str, usize)])
 }
 
 #[test]
-fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements() {
+fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements_and_runs() {
     let dir = scratch("scene");
     let scene = write_dense_scene(&dir);
     let (output, json, statements) = compile(&dir, &scene, HOLD);
     assert_statements(&statements, &PAPERS_SEVEN);
 
-    // Scenes 31 and 32 (the peg at the slot's mouth, one side only) are states of their own at
-    // 300 frames each, and `apo check` rejects their indices: both are merged, and said so.
+    // Scene 31 (the peg at the slot's mouth, one side only) alternates among relations none of
+    // which wins the persistence over the others: it is merged, and said so. Scene 32 is a
+    // state of its own at 300 frames, and `apo check` rejects its indices: it is merged too.
     let repairs: Vec<&str> = output
         .stdout
         .lines()
         .filter(|l| l.trim_start().starts_with("repair: merged"))
         .collect();
-    assert_eq!(repairs.len(), 2, "{}", output.stdout);
-    let scene_of = |line: &str| {
-        let first: usize = line
-            .split("frames ")
+    assert_eq!(repairs.len(), 1, "{}", output.stdout);
+    let scene_of = |first: usize| (first - 1) / HOLD + 1;
+    let first_frame = |line: &str| -> usize {
+        line.split("frames ")
             .nth(1)
             .and_then(|rest| rest.split('-').next())
             .and_then(|n| n.parse().ok())
-            .expect("a frame range");
-        (first - 1) / HOLD + 1
+            .expect("a frame range")
     };
-    assert_eq!(scene_of(repairs[0]), 31, "{repairs:?}");
-    assert_eq!(scene_of(repairs[1]), 32, "{repairs:?}");
+    assert_eq!(scene_of(first_frame(repairs[0])), 32, "{repairs:?}");
     let merges = json["merged"].as_array().expect("merges");
     let with = |text: &str| {
         merges
             .iter()
             .filter(|m| m["reason"].as_str().is_some_and(|r| r.contains(text)))
-            .count()
+            .collect::<Vec<_>>()
     };
     assert_eq!(
-        with("to repair the program"),
-        2,
-        "the report records the repairs"
+        with("to repair the program").len(),
+        1,
+        "the report records the repair"
+    );
+    let alternating = with("alternating with other relations");
+    assert!(
+        alternating.iter().any(|m| m["frames"][0]
+            .as_u64()
+            .is_some_and(|f| scene_of(f as usize) == 31)),
+        "{alternating:?}"
     );
     // Scene 30 (the turning peg, a singular contact appearing in some of its frames) is
     // explained by the contacts of its neighbours, and the report says so.
-    assert!(with("analysed onto the contacts of a neighbouring state") >= 1);
+    assert!(!with("analysed onto the contacts of a neighbouring state").is_empty());
+    assert_runs_with_every_statement_reached(&dir.join("program.skill"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
-fn the_same_dense_stream_as_a_pose_list_compiles_to_the_same_seven_statements() {
+fn the_same_dense_stream_as_a_pose_list_compiles_to_the_same_seven_statements_and_runs() {
     let dir = scratch("list");
     let list = write_dense_pose_list(&dir);
     let (output, _, statements) = compile(&dir, &list, HOLD);
     // Without times, a snapshot held for 300 frames counts once towards persistence.
     assert!(!output.stdout.contains("repair:"), "{}", output.stdout);
     assert_statements(&statements, &PAPERS_SEVEN);
+    assert_runs_with_every_statement_reached(&dir.join("program.skill"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `program` runs on the simulator to its last state with no statement recovered.
+fn assert_runs_with_every_statement_reached(program: &Path) {
+    let (success, printed) = run(program);
+    assert!(success, "{printed}");
+    assert!(!printed.contains("recovered"), "{printed}");
 }
 
 /// Runs `program` on the simulator: whether it succeeded, and what it printed.
@@ -278,9 +293,7 @@ fn the_real_recording_moved_rigidly_compiles_to_the_same_program_and_runs() {
         let list = write_pose_list(&dir.join("moved.pose.list"), &poses);
         let (_, _, statements) = compile(&dir, &list, 1);
         assert_statements(&statements, &PAPERS_SEVEN);
-        let (success, printed) = run(&dir.join("program.skill"));
-        assert!(success, "{printed}");
-        assert!(!printed.contains("recovered"), "{printed}");
+        assert_runs_with_every_statement_reached(&dir.join("program.skill"));
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -234,6 +234,7 @@ impl SegmentationRules {
         };
         let persistence = segment::Persistence {
             threshold: settings.persistence(frames.len(), duration),
+            hysteresis: true,
             counted: (duration.is_none() && settings.min_state_frames.is_none())
                 .then(|| {
                     distinct_poses(
@@ -296,7 +297,11 @@ pub fn analyse_frames(
     let (runs, builder) = builder.split();
     let mut equivalence = Equivalence::new(rules.geometry());
     let number = |index: usize| frames[index].number;
-    let (segments, _) = segment::segment(&runs, &mut equivalence, &rules.persistence, &[], number);
+    let first = segment::Persistence {
+        hysteresis: false,
+        ..rules.persistence.clone()
+    };
+    let (segments, _) = segment::segment(&runs, &mut equivalence, &first, &[], number);
     let recording = explain::Recording {
         frames,
         rotation_length: rules.rotation_length,

@@ -5,13 +5,18 @@
 //! 2. Adjacent runs whose relations are the same contact state — equal cones, compared at one
 //!    pose (see `cone`) — are joined into one *segment*. The comparison runs only where the
 //!    relation changes and is cached per pair of relations.
-//! 3. Persistence: a segment whose own frames (those of its member runs, not flickers merged into
-//!    it) are fewer than the persistence is a flicker; without frame times only frames that moved
-//!    from the last counted one are counted ([`Persistence`]), so that a snapshot held for many
-//!    frames counts once. The shortest one is merged first (ties: the earliest): into both neighbours when they are the same
-//!    state (a flicker inside a run), else into the preceding segment (the following one for the
-//!    first), so that the next state starts at its first persistent frame. Every merge is
-//!    recorded with its frames and the reason.
+//! 3. Persistence: a segment is a state only if some stretch of its member runs holds more of
+//!    its own frames (those of its member runs, not flickers merged into it) than of other
+//!    relations' by the persistence. That is hysteresis: a relation that only alternates with
+//!    its neighbour's, as a pose dwelling at a boundary does under noise, does not become a
+//!    state however long it dwells, and a new state must win the persistence's worth of frames
+//!    over the old. Without frame times only frames that moved from the last counted one are
+//!    counted ([`Persistence`]), so that a snapshot held for many frames counts once. The
+//!    segment that is not a state with the fewest own frames is merged first (ties: the
+//!    earliest): into both neighbours when they are the same state (a flicker inside a run),
+//!    else into the preceding segment (the following one for the first), so that the next
+//!    state starts at its first persistent frame. Every merge is recorded with its frames and
+//!    the reason.
 //!
 //! A segment keeps the runs that are its own (*members*), not the flickers merged into it: its
 //! boundary configurations (first and last member frame) and its representative frame (the
@@ -156,9 +161,14 @@ fn push_dropped(records: &mut Vec<Dropped>, dropped: Dropped) {
 }
 
 /// How long a segment must last to be a state of its own.
+#[derive(Debug, Clone)]
 pub(crate) struct Persistence {
     /// The shortest state, in counted frames.
     pub threshold: usize,
+    /// Whether a state must also win the persistence over the relations it alternates with
+    /// (the final segmentation); without, its own frames alone count (the first segmentation,
+    /// whose short segments `explain` re-examines).
+    pub hysteresis: bool,
     /// Without frame times: how many of the frames before each index are counted (a prefix
     /// sum; a frame is counted when it moved from the last counted one). `None`: every frame.
     pub counted: Option<Vec<usize>>,
@@ -191,11 +201,49 @@ pub(crate) struct Segment {
     /// How many frames the member runs hold: what persistence is judged on, so that flickers
     /// merged into a short segment do not make it persistent.
     own: usize,
+    /// Whether some stretch of member runs holds the persistence in own frames more than in
+    /// frames of other relations.
+    persistent: bool,
 }
 
 impl Segment {
+    fn new(runs: &[Run], members: Vec<usize>, persistence: &Persistence) -> Segment {
+        let length = |m: usize| persistence.length(runs[m].first, runs[m].last);
+        let mut segment = Segment {
+            first: runs[members[0]].first,
+            last: runs[members[members.len() - 1]].last,
+            own: members.iter().map(|&m| length(m)).sum(),
+            members,
+            persistent: false,
+        };
+        segment.persistent = segment.has_persistent_stretch(runs, persistence);
+        segment
+    }
+
     fn len(&self) -> usize {
         self.last - self.first + 1
+    }
+
+    /// Whether some stretch of member runs holds more own frames than frames of other
+    /// relations by the persistence (the best stretch by Kadane's maximum-sum scan: own frames
+    /// count for it, the flickers between them against it).
+    fn has_persistent_stretch(&self, runs: &[Run], persistence: &Persistence) -> bool {
+        let threshold = persistence.threshold;
+        if self.own < threshold || !persistence.hysteresis {
+            return self.own >= threshold;
+        }
+        let (mut best, mut here) = (0usize, 0usize);
+        let mut previous: Option<usize> = None;
+        for &m in &self.members {
+            let run = &runs[m];
+            let gap = previous
+                .filter(|&last| last + 1 < run.first)
+                .map_or(0, |last| persistence.length(last + 1, run.first - 1));
+            here = here.saturating_sub(gap) + persistence.length(run.first, run.last);
+            best = best.max(here);
+            previous = Some(run.last);
+        }
+        best >= threshold
     }
 }
 
@@ -256,31 +304,24 @@ pub(crate) fn segment(
     absorbed: &[usize],
     number: impl Fn(usize) -> usize,
 ) -> (Vec<Segment>, Vec<Merge>) {
-    let mut segments: Vec<Segment> = Vec::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
     for (i, run) in runs.iter().enumerate() {
-        let joins = segments
-            .last()
-            .and_then(|s| s.members.last())
-            .is_some_and(|&m| equivalence.runs(&runs[m], run));
-        match segments.last_mut() {
-            Some(s) if joins => {
-                s.last = run.last;
-                s.members.push(i);
-                s.own += persistence.length(run.first, run.last);
+        match groups.last_mut() {
+            Some(members) if equivalence.runs(&runs[members[members.len() - 1]], run) => {
+                members.push(i);
             }
-            _ => segments.push(Segment {
-                first: run.first,
-                last: run.last,
-                members: vec![i],
-                own: persistence.length(run.first, run.last),
-            }),
+            _ => groups.push(vec![i]),
         }
     }
+    let mut segments: Vec<Segment> = groups
+        .into_iter()
+        .map(|members| Segment::new(runs, members, persistence))
+        .collect();
 
     let mut merged = Vec::new();
     while segments.len() > 1 {
         let Some(i) = (0..segments.len())
-            .filter(|&i| segments[i].own < persistence.threshold)
+            .filter(|&i| !segments[i].persistent)
             .min_by_key(|&i| (segments[i].own, i))
         else {
             break;
@@ -290,6 +331,14 @@ pub(crate) fn segment(
         let frames = [number(flicker.first), number(flicker.last)];
         let count = flicker.len();
         let plural = if count == 1 { "" } else { "s" };
+        let why = if flicker.own < threshold {
+            format!("shorter than the persistence of {threshold} {unit}")
+        } else {
+            format!(
+                "alternating with other relations: no stretch of it holds {threshold} {unit} \
+                 more of its own than of theirs"
+            )
+        };
         let last = segments.len() - 1;
         let reason = if i > 0
             && i < last
@@ -298,26 +347,31 @@ pub(crate) fn segment(
             let next = segments.remove(i + 1);
             segments.remove(i);
             let before = &mut segments[i - 1];
-            before.last = next.last;
-            before.members.extend(next.members);
-            before.own += next.own;
+            let mut members = std::mem::take(&mut before.members);
+            members.extend(next.members);
+            // Its frames may reach past its members, over flickers merged into it.
+            *before = Segment {
+                first: before.first,
+                last: next.last,
+                ..Segment::new(runs, members, persistence)
+            };
             format!(
                 "{count} frame{plural} of another contact relation inside one contact state \
-                 (shorter than the persistence of {threshold} {unit}): a flicker"
+                 ({why}): a flicker"
             )
         } else if i > 0 {
             segments.remove(i);
             segments[i - 1].last = flicker.last;
             format!(
-                "{count} frame{plural} of another contact relation, shorter than the persistence \
-                 of {threshold} {unit}: merged into the preceding state"
+                "{count} frame{plural} of another contact relation, {why}: merged into the \
+                 preceding state"
             )
         } else {
             segments.remove(0);
             segments[0].first = flicker.first;
             format!(
-                "{count} frame{plural} of another contact relation, shorter than the persistence \
-                 of {threshold} {unit}: merged into the following state"
+                "{count} frame{plural} of another contact relation, {why}: merged into the \
+                 following state"
             )
         };
         merged.push(Merge { frames, reason });
