@@ -1,6 +1,8 @@
 //! The recognizer against tracking noise: for each shipped synthetic task and noise level, the
-//! share of seeds whose compiled statement sequence is exactly the noise-free one. Prints a
-//! markdown table and writes `docs/noise-robustness.svg`.
+//! share of seeds whose compiled statement sequence is exactly the noise-free one, at the
+//! scene's tolerance, then with the tolerance estimated from each recording, sparse as shipped
+//! and as the same motion at 360 Hz. Prints markdown tables and writes
+//! `docs/noise-robustness.svg` (the first table).
 //!
 //! `cargo run --release --example noise_study [SEEDS]` (default 20 seeds).
 
@@ -23,8 +25,16 @@ const LEVELS: [(f64, f64); 10] = [
 ];
 
 /// The sequence with the tolerance estimated from the noisy recording itself, and the estimate.
-fn estimating(name: &str, noise: Noise, seed: u64) -> Option<(Vec<Statement>, f64)> {
-    let (mut scene, choice) = synthetic(name)?.scene_estimating(noise, seed).ok()?;
+/// The same motion sampled at this rate (a tracker's dense stream), in Hz.
+const DENSE_RATE: f64 = 360.0;
+
+fn estimating(name: &str, noise: Noise, seed: u64, dense: bool) -> Option<(Vec<Statement>, f64)> {
+    let mut demo = synthetic(name)?;
+    if dense {
+        let duration = (demo.truth.len() - 1) as f64 * demo.period;
+        demo = demo.resampled((duration * DENSE_RATE).round() as usize + 1);
+    }
+    let (mut scene, choice) = demo.scene_estimating(noise, seed).ok()?;
     let recognition = recognize(&mut scene, &RecognizerSettings::default()).ok()?;
     Some((recognition.statements(), choice.value))
 }
@@ -62,27 +72,8 @@ fn main() {
         rows.push((format!("{mm}"), vec![]));
     }
 
-    println!("\nWith the tolerance estimated from each noisy recording (median estimate in mm):\n");
-    println!("| σ position / angle | {} |", EXAMPLES.join(" | "));
-    println!("|---|{}", "---|".repeat(EXAMPLES.len()));
-    for (mm, deg) in LEVELS {
-        let mut cells = Vec::new();
-        for name in EXAMPLES {
-            let truth = statements(name, Noise::NONE, 0).expect("noise-free recognition");
-            let runs: Vec<(bool, f64)> = (1..=seeds)
-                .filter_map(|seed| estimating(name, Noise::new(mm, deg), seed))
-                .map(|(got, tolerance)| (got == truth, tolerance))
-                .collect();
-            let right = runs.iter().filter(|r| r.0).count();
-            let mut tolerances: Vec<f64> = runs.iter().map(|r| r.1).collect();
-            tolerances.sort_by(f64::total_cmp);
-            let median = tolerances
-                .get(tolerances.len() / 2)
-                .copied()
-                .unwrap_or(f64::NAN);
-            cells.push(format!("{right}/{seeds} ({median:.2})"));
-        }
-        println!("| {mm} mm / {deg}° | {} |", cells.join(" | "));
+    for dense in [false, true] {
+        estimated_table(seeds, dense);
     }
 
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/noise-robustness.svg");
@@ -135,4 +126,38 @@ fn main() {
     }
     std::fs::write(path, svg).expect("write the plot");
     println!("\nplot: {path}");
+}
+
+/// The share of seeds right with the tolerance estimated from each noisy recording, sparse (as
+/// shipped) or `dense` (the same motion at 360 Hz, fresh noise on every frame).
+fn estimated_table(seeds: u64, dense: bool) {
+    let kind = if dense {
+        "the same motions as 360 Hz streams"
+    } else {
+        "the recordings as shipped"
+    };
+    println!(
+        "\nWith the tolerance estimated from each noisy recording, {kind} (median estimate in mm):\n"
+    );
+    println!("| σ position / angle | {} |", EXAMPLES.join(" | "));
+    println!("|---|{}", "---|".repeat(EXAMPLES.len()));
+    for (mm, deg) in LEVELS {
+        let mut cells = Vec::new();
+        for name in EXAMPLES {
+            let truth = statements(name, Noise::NONE, 0).expect("noise-free recognition");
+            let runs: Vec<(bool, f64)> = (1..=seeds)
+                .filter_map(|seed| estimating(name, Noise::new(mm, deg), seed, dense))
+                .map(|(got, tolerance)| (got == truth, tolerance))
+                .collect();
+            let right = runs.iter().filter(|r| r.0).count();
+            let mut tolerances: Vec<f64> = runs.iter().map(|r| r.1).collect();
+            tolerances.sort_by(f64::total_cmp);
+            let median = tolerances
+                .get(tolerances.len() / 2)
+                .copied()
+                .unwrap_or(f64::NAN);
+            cells.push(format!("{right}/{seeds} ({median:.2})"));
+        }
+        println!("| {mm} mm / {deg}° | {} |", cells.join(" | "));
+    }
 }
