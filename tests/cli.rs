@@ -81,6 +81,50 @@ fn the_shipped_example_analyses_a_seated_peg() {
 }
 
 #[test]
+fn analyze_shows_the_singular_group_of_a_corner_on_the_tight_holes_saddle_corner() {
+    // The tight square peg tilted 5° on the rim edge x = 10.25 and moved 0.25 mm in y, so that
+    // its corner lies on the rim corner (10.25, 10.25, 0): a saddle vertex of the block.
+    let dir = scratch("saddle");
+    for model in ["peg.obj", "block.obj"] {
+        std::fs::copy(
+            Path::new("examples/tight-square-peg").join(model),
+            dir.join(model),
+        )
+        .expect("copy the example's model");
+    }
+    let tilt = 5f64.to_radians();
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "units = \"mm\"\ntolerance = 0.1\nheld = \"peg\"\nenvironment = \"block\"\n\n\
+             [objects.peg]\nmodel = \"peg.obj\"\npose = [{:.9}, 0.25, {:.9}, 0, {:.12}, 0, {:.12}]\n\n\
+             [objects.block]\nmodel = \"block.obj\"\npose = [0, 0, 0, 0, 0, 0, 1]\n",
+            10.25 - 10.0 * tilt.cos(),
+            10.0 * tilt.sin(),
+            (tilt / 2.0).sin(),
+            (tilt / 2.0).cos(),
+        ),
+    )
+    .expect("write");
+    let out = apo(&["analyze", scene.to_str().expect("path"), "--frame", "1"]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let group = stdout
+        .lines()
+        .position(|l| l.contains("singular group") && l.contains("vertex-vertex"))
+        .unwrap_or_else(|| panic!("no vertex-vertex group in:\n{stdout}"));
+    let first_alternative = stdout.lines().nth(group + 1).expect("an alternative");
+    assert!(
+        first_alternative.contains("[  10.250,   10.250,    0.000]"),
+        "{stdout}"
+    );
+    // The other end of the lowest edge is on the rim edge, 0.5 mm from the other corner.
+    assert!(stdout.contains("vertex-edge"), "{stdout}");
+    assert!(stdout.contains("singular(1,2)"), "{stdout}");
+}
+
+#[test]
 fn json_output_has_the_documented_shape() {
     let out = apo(&[
         "analyze",
