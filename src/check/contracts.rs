@@ -178,20 +178,21 @@ pub struct NamedFacts<'a> {
 
 /// The result of evaluating a predicate, with the reason in words.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Verdict {
+pub struct Verdict<'p> {
     pub holds: bool,
     pub why: String,
     /// A concrete fix, e.g. a direction that would satisfy the predicate.
     pub suggestion: Option<String>,
-    /// The parameter whose value decides the predicate (for the label).
-    pub culprit: Option<String>,
+    /// The parameter whose value decides the predicate (for the label), as the predicate
+    /// names it: borrowed, as most evaluations hold and never read it.
+    pub culprit: Option<&'p str>,
     /// The predicate could not be evaluated (an argument has no value): it fails, and so does
     /// its negation.
     pub unresolved: bool,
 }
 
-impl Verdict {
-    fn new(holds: bool, why: impl Into<String>) -> Verdict {
+impl<'p> Verdict<'p> {
+    fn new(holds: bool, why: impl Into<String>) -> Verdict<'p> {
         Verdict {
             holds,
             why: why.into(),
@@ -202,8 +203,8 @@ impl Verdict {
     }
 
     /// A predicate whose argument `what` has no value: it cannot hold.
-    fn unresolved(what: &str, culprit: Option<String>) -> Verdict {
-        let (why, suggestion) = match &culprit {
+    fn unresolved(what: &str, culprit: Option<&'p str>) -> Verdict<'p> {
+        let (why, suggestion) = match culprit {
             Some(name) => (
                 format!("`{name}` has no value the checker can evaluate, so the contract cannot be checked"),
                 format!("the contract needs `{name}` as a {what} written in the call or as a default"),
@@ -241,23 +242,23 @@ pub fn vec3(v: &Vector) -> String {
     format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
 }
 
-fn culprit_of(expr: &Expr) -> Option<String> {
+fn culprit_of(expr: &Expr) -> Option<&str> {
     match expr {
-        Expr::Ref(name) => Some(name.text.to_string()),
+        Expr::Ref(name) => Some(name.text.as_str()),
         _ => None,
     }
 }
 
 /// Evaluates a predicate: `requires` on the source, `ensures` on the target (and the source for
 /// `transition` and for what is new).
-pub fn evaluate(
-    predicate: &Predicate,
+pub fn evaluate<'p>(
+    predicate: &'p Predicate,
     kind: ContractKind,
     source: NamedFacts,
     target: NamedFacts,
     values: &dyn Values,
     explain: bool,
-) -> Verdict {
+) -> Verdict<'p> {
     let state = match kind {
         ContractKind::Requires => source,
         ContractKind::Ensures => target,
@@ -367,7 +368,7 @@ pub fn evaluate(
                 suggestion: verdicts
                     .iter()
                     .find_map(|verdict| verdict.suggestion.clone()),
-                culprit: verdicts.iter().find_map(|verdict| verdict.culprit.clone()),
+                culprit: verdicts.iter().find_map(|verdict| verdict.culprit),
                 unresolved: verdicts.iter().any(|verdict| verdict.unresolved),
             }
         }
@@ -387,7 +388,7 @@ fn describe_contact(contact: &ContactFact) -> String {
     )
 }
 
-fn singular(state: NamedFacts, component: &str, explain: bool) -> Verdict {
+fn singular(state: NamedFacts, component: &str, explain: bool) -> Verdict<'static> {
     let [t, r] = state.facts.indices.singular;
     let count = match component {
         "translation" => t,
@@ -458,7 +459,7 @@ fn motion_verdict(
     situation: Situation,
     tangent: Option<Vector>,
     into_new: impl Fn(&ContactFact) -> Option<String>,
-) -> Verdict {
+) -> Verdict<'static> {
     let Situation {
         state,
         source,
@@ -605,7 +606,7 @@ fn translation_predicate(
     source: NamedFacts,
     kind: ContractKind,
     explain: bool,
-) -> Verdict {
+) -> Verdict<'static> {
     let rate = |contact: &ContactFact| (contact.normal.dot(&dir), DIRECTION_TOLERANCE);
     // The part of `dir` tangent to every regular contact (Gram–Schmidt on the normals), for
     // the suggestion of a failure only.
@@ -658,7 +659,7 @@ fn rotation_predicate(
     source: NamedFacts,
     kind: ContractKind,
     explain: bool,
-) -> Verdict {
+) -> Verdict<'static> {
     let rate = |contact: &ContactFact| {
         let lever = contact.point.coords - centre;
         let velocity = axis.cross(&lever);
@@ -822,21 +823,26 @@ mod tests {
             span: Span::default(),
         };
         let requires = |predicate: &Predicate| {
-            evaluate(
+            let verdict = evaluate(
                 predicate,
                 ContractKind::Requires,
                 state,
                 state,
                 &Nothing,
                 true,
+            );
+            (
+                verdict.holds,
+                verdict.why,
+                verdict.culprit.map(str::to_string),
             )
         };
-        let verdict = requires(&maintaining);
-        assert!(!verdict.holds);
-        assert!(verdict.why.contains("`dir`"), "{}", verdict.why);
-        assert_eq!(verdict.culprit.as_deref(), Some("dir"));
+        let (holds, why, culprit) = requires(&maintaining);
+        assert!(!holds);
+        assert!(why.contains("`dir`"), "{why}");
+        assert_eq!(culprit.as_deref(), Some("dir"));
         let negated = Predicate::Not(Box::new(maintaining), Span::default());
-        assert!(!requires(&negated).holds);
+        assert!(!requires(&negated).0);
     }
 
     #[test]

@@ -443,7 +443,13 @@ pub struct Replay<'a, 's, 'g> {
     /// REPL's ad-hoc statements); `apo check` checks contracts only between two states.
     pub requires_without_target: bool,
     facts: NameMap<String, Option<Rc<StateFacts>>>,
+    /// The last two states looked up, newest first: a statement's source is the previous
+    /// statement's target, so most lookups find their state here without hashing its name.
+    recent: [Option<RecentFacts<'a>>; 2],
 }
+
+/// A state's name and its facts (`None`: the state cannot be analysed).
+type RecentFacts<'a> = (&'a str, Option<Rc<StateFacts>>);
 
 impl<'a, 's, 'g> Replay<'a, 's, 'g> {
     pub fn new(
@@ -459,17 +465,31 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             geometry,
             requires_without_target: false,
             facts: NameMap::default(),
+            recent: [None, None],
         }
     }
 
     /// The facts of a state, analysed once; a failure is reported once, at the state.
-    fn facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
-        if let Some(known) = self.facts.get(name) {
-            return known.clone();
+    fn facts(&mut self, name: &'a str) -> Option<Rc<StateFacts>> {
+        match &self.recent {
+            [Some((recent, facts)), _] if *recent == name => return facts.clone(),
+            [_, Some((recent, facts))] if *recent == name => {
+                let facts = facts.clone();
+                self.recent.swap(0, 1);
+                return facts;
+            }
+            _ => {}
         }
-        let computed = self.compute_facts(name);
-        self.facts.insert(name.to_string(), computed.clone());
-        computed
+        let facts = match self.facts.get(name) {
+            Some(known) => known.clone(),
+            None => {
+                let computed = self.compute_facts(name);
+                self.facts.insert(name.to_string(), computed.clone());
+                computed
+            }
+        };
+        self.recent = [Some((name, facts.clone())), self.recent[0].take()];
+        facts
     }
 
     fn compute_facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
@@ -757,7 +777,6 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             let call = binding.call;
             let span = verdict
                 .culprit
-                .as_deref()
                 .and_then(|param| binding.arg_span(param))
                 .unwrap_or(call.name.span);
             let mut help = contract
