@@ -202,11 +202,11 @@ fn value_expr() -> BoxedStrategy<Expr> {
 fn measure() -> impl Strategy<Value = Measure> {
     prop_oneof![
         prop::option::of(vec_expr()).prop_map(|along| Measure::Force {
-            along,
+            along: along.map(Box::new),
             span: span()
         }),
         prop::option::of(vec_expr()).prop_map(|about| Measure::Torque {
-            about,
+            about: about.map(Box::new),
             span: span()
         }),
         Just(Measure::Contacts(span())),

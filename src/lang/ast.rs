@@ -465,10 +465,17 @@ pub struct Comparison {
 /// What a condition measures (see docs/language.md for the sign conventions).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Measure {
-    /// The force magnitude, or its component along a direction.
-    Force { along: Option<Expr>, span: Span },
-    /// The torque magnitude, or its component about an axis.
-    Torque { about: Option<Expr>, span: Span },
+    /// The force magnitude, or its component along a direction (boxed, as it is rare: a
+    /// comparison then moves inline, in a few registers, through the parser).
+    Force {
+        along: Option<Box<Expr>>,
+        span: Span,
+    },
+    /// The torque magnitude, or its component about an axis (boxed, as `along`).
+    Torque {
+        about: Option<Box<Expr>>,
+        span: Span,
+    },
     /// The number of contacts.
     Contacts(Span),
     /// The distance travelled since the motion started.

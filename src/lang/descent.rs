@@ -41,8 +41,19 @@ const POWERS_OF_TEN: [f64; 16] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
 ];
 
+/// `wc = _{ ASCII_ALPHANUMERIC | "_" }` by byte: one load where every name's bytes are read.
+const WORD_BYTES: [bool; 256] = {
+    let mut table = [false; 256];
+    let mut byte = 0;
+    while byte < 256 {
+        table[byte] = (byte as u8).is_ascii_alphanumeric() || byte == b'_' as usize;
+        byte += 1;
+    }
+    table
+};
+
 fn is_wc(byte: u8) -> bool {
-    byte.is_ascii_alphanumeric() || byte == b'_'
+    WORD_BYTES[usize::from(byte)]
 }
 
 /// Where a rule started: to give the position (and the literal problems found since) back.
@@ -324,10 +335,8 @@ impl<'t> Descent<'t> {
             Some(b) if b.is_ascii_alphabetic() || b == b'_' => {}
             _ => return self.fail(),
         }
-        self.pos += 1;
-        while self.peek().is_some_and(is_wc) {
-            self.pos += 1;
-        }
+        let rest = &self.bytes[self.pos + 1..];
+        self.pos += 1 + rest.iter().position(|b| !is_wc(*b)).unwrap_or(rest.len());
         Some(self.span_from(start))
     }
 
@@ -583,34 +592,33 @@ impl<'t> Descent<'t> {
         })
     }
 
+    // The alternatives of a value start with different bytes (`[`, a digit or `-`, `"`, a
+    // letter or `_`), so the first byte picks the one that can match: trying the others first,
+    // as the grammar's ordered choice does, would fail on that byte.
+
     /// `vec_expr = _{ vector | ident }`.
     fn vec_expr(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.ident().map(Expr::Ref),
         }
-        self.ident().map(Expr::Ref)
     }
 
     /// `scalar = _{ quantity | ident }`.
     fn scalar(&mut self) -> Option<Expr> {
-        if let Some(quantity) = self.attempt(Self::quantity) {
-            return Some(Expr::Quantity(quantity));
+        match self.peek() {
+            Some(b'-' | b'0'..=b'9') => self.attempt(Self::quantity).map(Expr::Quantity),
+            _ => self.ident().map(Expr::Ref),
         }
-        self.ident().map(Expr::Ref)
     }
 
     /// `value = _{ vector | quantity | string | ident }`.
     fn value(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'"') => self.attempt(Self::string).map(Expr::Text),
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.scalar(),
         }
-        if let Some(quantity) = self.attempt(Self::quantity) {
-            return Some(Expr::Quantity(quantity));
-        }
-        if let Some(text) = self.attempt(Self::string) {
-            return Some(Expr::Text(text));
-        }
-        self.ident().map(Expr::Ref)
     }
 
     /// `arrow = { "->" ~ ident }`: the target state.
@@ -931,8 +939,9 @@ impl<'t> Descent<'t> {
 
     /// `pred_atom = _{ "(" ~ predicate ~ ")" | pred_transition | pred_call | pred_ref }`.
     fn pred_atom(&mut self) -> Option<Predicate> {
-        if let Some(inner) = self.attempt(Self::parenthesized) {
-            return Some(inner);
+        // Neither of the other alternatives starts with `(`.
+        if self.peek() == Some(b'(') {
+            return self.attempt(Self::parenthesized);
         }
         if let Some(transition) = self.attempt(Self::pred_transition) {
             return Some(transition);
@@ -1001,10 +1010,10 @@ impl<'t> Descent<'t> {
 
     /// `pred_arg = _{ vector | quantity | ident }`.
     fn pred_arg(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.scalar(),
         }
-        self.scalar()
     }
 
     // ── tasks ──────────────────────────────────────────────────────────────────────────────
@@ -1342,6 +1351,8 @@ impl<'t> Descent<'t> {
         let first = operand(self)?;
         self.ws();
         let keyword = if or { "or" } else { "and" };
+        // Moved into `operands` when a second operand follows (most conditions have one).
+        let mut first = Some(first);
         let mut operands: Vec<L> = Vec::new();
         self.repeat(|p| {
             p.attempt(|p| {
@@ -1349,14 +1360,19 @@ impl<'t> Descent<'t> {
                 p.ws();
                 operand(p)
             })
-            .map(|next| operands.push(next))
+            .map(|next| {
+                if let Some(first) = first.take() {
+                    operands = Vec::with_capacity(2);
+                    operands.push(first);
+                }
+                operands.push(next);
+            })
             .is_some()
         });
-        if operands.is_empty() {
-            return Some(first);
+        match first {
+            Some(alone) => Some(alone),
+            None => Some(L::combine(or, operands, self.span_from(start))),
         }
-        operands.insert(0, first);
-        Some(L::combine(or, operands, self.span_from(start)))
     }
 
     /// `kw_not* ~ ATOM` (`cond_not`, `pred_not`).
@@ -1383,8 +1399,9 @@ impl<'t> Descent<'t> {
 
     /// `cond_atom = _{ "(" ~ condition ~ ")" | comparison | cond_name }`.
     fn cond_atom(&mut self) -> Option<Condition> {
-        if let Some(inner) = self.attempt(Self::parenthesized) {
-            return Some(inner);
+        // Neither of the other alternatives starts with `(`.
+        if self.peek() == Some(b'(') {
+            return self.attempt(Self::parenthesized);
         }
         if let Some(comparison) = self.attempt(Self::comparison) {
             return Some(Condition::Compare(comparison));
@@ -1408,60 +1425,66 @@ impl<'t> Descent<'t> {
         })
     }
 
-    /// `measure = { m_force | m_torque | m_contacts | m_distance | m_angle | m_time }`.
+    /// `measure = { m_force | m_torque | m_contacts | m_distance | m_angle | m_time }`, the
+    /// keyword found by its first letters (only `torque` and `time` share one).
     fn measure(&mut self) -> Option<Measure> {
         let start = self.pos;
-        for (word, along) in [("force", "along"), ("torque", "about")] {
-            if self.keyword(word).is_some() {
-                self.ws();
-                let direction = self.attempt(|p| {
-                    p.keyword(along)?;
-                    p.ws();
-                    p.vec_expr()
-                });
-                let span = self.span_from(start);
-                return Some(if word == "force" {
-                    Measure::Force {
-                        along: direction,
-                        span,
-                    }
-                } else {
-                    Measure::Torque {
-                        about: direction,
-                        span,
-                    }
-                });
+        match self.peek() {
+            Some(b'f') => {
+                self.keyword("force")?;
+                let along = self.measured_direction("along");
+                Some(Measure::Force {
+                    along,
+                    span: self.span_from(start),
+                })
+            }
+            Some(b't') if self.is_keyword("torque") => {
+                self.keyword("torque")?;
+                let about = self.measured_direction("about");
+                Some(Measure::Torque {
+                    about,
+                    span: self.span_from(start),
+                })
+            }
+            first => {
+                let (word, measure): (&str, fn(Span) -> Measure) = match first {
+                    Some(b't') => ("time", Measure::Time),
+                    Some(b'c') => ("contacts", Measure::Contacts),
+                    Some(b'd') => ("distance", Measure::Distance),
+                    Some(b'a') => ("angle", Measure::Angle),
+                    _ => return self.fail(),
+                };
+                self.keyword(word)?;
+                Some(measure(self.span_from(start)))
             }
         }
-        for (word, make) in [
-            ("contacts", Measure::Contacts as fn(Span) -> Measure),
-            ("distance", Measure::Distance),
-            ("angle", Measure::Angle),
-            ("time", Measure::Time),
-        ] {
-            if self.keyword(word).is_some() {
-                return Some(make(self.span_from(start)));
-            }
-        }
-        self.fail()
+    }
+
+    /// `(kw_along ~ vec_expr)?` after `force`, `(kw_about ~ vec_expr)?` after `torque`.
+    fn measured_direction(&mut self, word: &str) -> Option<Box<Expr>> {
+        self.ws();
+        self.attempt(|p| {
+            p.keyword(word)?;
+            p.ws();
+            p.vec_expr()
+        })
+        .map(Box::new)
     }
 
     /// `cmp_op = @{ "<=" | ">=" | "==" | "!=" | "<" | ">" }`.
     fn compare_op(&mut self) -> Option<CompareOp> {
-        for (symbol, op) in [
-            ("<=", CompareOp::LessEqual),
-            (">=", CompareOp::GreaterEqual),
-            ("==", CompareOp::Equal),
-            ("!=", CompareOp::NotEqual),
-            ("<", CompareOp::Less),
-            (">", CompareOp::Greater),
-        ] {
-            if self.bytes[self.pos..].starts_with(symbol.as_bytes()) {
-                self.pos += symbol.len();
-                return Some(op);
-            }
-        }
-        self.fail()
+        let second = self.bytes.get(self.pos + 1).copied();
+        let (length, op) = match (self.peek(), second) {
+            (Some(b'<'), Some(b'=')) => (2, CompareOp::LessEqual),
+            (Some(b'>'), Some(b'=')) => (2, CompareOp::GreaterEqual),
+            (Some(b'='), Some(b'=')) => (2, CompareOp::Equal),
+            (Some(b'!'), Some(b'=')) => (2, CompareOp::NotEqual),
+            (Some(b'<'), _) => (1, CompareOp::Less),
+            (Some(b'>'), _) => (1, CompareOp::Greater),
+            _ => return self.fail(),
+        };
+        self.pos += length;
+        Some(op)
     }
 }
 
