@@ -19,6 +19,7 @@ use std::collections::HashMap;
 use crate::geom::Vector;
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem};
+use crate::lang::small_string::SmallString;
 
 use super::facts::{ContactFact, DofIndices, StateFacts, Triple};
 use super::types::{check_value, ParamInfo, Scope, Sink, Type};
@@ -42,6 +43,132 @@ fn all_predicates() -> impl Iterator<Item = &'static str> {
         .chain(ROTATION_PREDICATES)
         .chain(["singular", "transition"].iter())
         .copied()
+}
+
+/// The DOFs a `singular` or a `transition` reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DofComponent {
+    Translation,
+    Rotation,
+    /// Both (and any word that names neither: validation reports it).
+    Any,
+}
+
+impl DofComponent {
+    pub fn of(word: &str) -> DofComponent {
+        match word {
+            "translation" => DofComponent::Translation,
+            "rotation" => DofComponent::Rotation,
+            _ => DofComponent::Any,
+        }
+    }
+}
+
+/// A DOF kind of a `transition`; a word that names none counts as constraining (validation
+/// reports it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DofKind {
+    Maintaining,
+    Detaching,
+    Constraining,
+    Singular,
+}
+
+impl DofKind {
+    pub fn of(word: &str) -> DofKind {
+        match word {
+            "maintaining" => DofKind::Maintaining,
+            "detaching" => DofKind::Detaching,
+            "singular" => DofKind::Singular,
+            _ => DofKind::Constraining,
+        }
+    }
+}
+
+/// What a motion predicate asks of the contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MotionTest {
+    Maintaining,
+    Detaching,
+    Blocked,
+}
+
+/// A contract's predicate with its names resolved, once per skill, so that evaluating it on
+/// every call matches no strings; the words a message quotes are kept.
+#[derive(Debug, Clone)]
+pub enum Resolved {
+    /// `maintaining(dir)` … `rotation_blocked(axis, centre)`. A call of any other name but
+    /// `singular` evaluates as a rotation predicate (validation reports the name).
+    Motion {
+        test: MotionTest,
+        rotation: bool,
+        args: Vec<Expr>,
+    },
+    /// `singular(component)`; `named`: the component is written as a name, which is then the
+    /// verdict's culprit, as any name argument is.
+    Singular {
+        component: DofComponent,
+        word: SmallString,
+        named: bool,
+    },
+    Transition {
+        component: DofComponent,
+        from: (DofKind, SmallString),
+        to: (DofKind, SmallString),
+    },
+    Flag(SmallString),
+    Not(Box<Resolved>),
+    And(Vec<Resolved>),
+    Or(Vec<Resolved>),
+}
+
+impl Resolved {
+    pub fn new(predicate: &Predicate) -> Resolved {
+        match predicate {
+            Predicate::Call { name, args, .. } if name.text == "singular" => {
+                let (word, named) = match args.first() {
+                    Some(Expr::Ref(word)) => (word.text.clone(), true),
+                    _ => ("any".into(), false),
+                };
+                Resolved::Singular {
+                    component: DofComponent::of(&word),
+                    word,
+                    named,
+                }
+            }
+            Predicate::Call { name, args, .. } => {
+                let rotation = !DIRECTION_PREDICATES.contains(&name.text.as_str());
+                let test = match name.text.trim_start_matches("rotation_") {
+                    "maintaining" => MotionTest::Maintaining,
+                    "detaching" => MotionTest::Detaching,
+                    _ => MotionTest::Blocked,
+                };
+                Resolved::Motion {
+                    test,
+                    rotation,
+                    args: args.clone(),
+                }
+            }
+            Predicate::Transition {
+                component,
+                from,
+                to,
+                ..
+            } => Resolved::Transition {
+                component: DofComponent::of(&component.text),
+                from: (DofKind::of(&from.text), from.text.clone()),
+                to: (DofKind::of(&to.text), to.text.clone()),
+            },
+            Predicate::Flag(name) => Resolved::Flag(name.text.clone()),
+            Predicate::Not(inner, _) => Resolved::Not(Box::new(Resolved::new(inner))),
+            Predicate::And(operands, _) => {
+                Resolved::And(operands.iter().map(Resolved::new).collect())
+            }
+            Predicate::Or(operands, _) => {
+                Resolved::Or(operands.iter().map(Resolved::new).collect())
+            }
+        }
+    }
 }
 
 /// Checks a contract's predicate in its skill's scope.
@@ -252,7 +379,7 @@ fn culprit_of(expr: &Expr) -> Option<&str> {
 /// Evaluates a predicate: `requires` on the source, `ensures` on the target (and the source for
 /// `transition` and for what is new).
 pub fn evaluate<'p>(
-    predicate: &'p Predicate,
+    predicate: &'p Resolved,
     kind: ContractKind,
     source: NamedFacts,
     target: NamedFacts,
@@ -264,49 +391,52 @@ pub fn evaluate<'p>(
         ContractKind::Ensures => target,
     };
     match predicate {
-        Predicate::Call { name, args, .. } => {
-            let name = name.text.as_str();
+        Resolved::Singular {
+            component,
+            word,
+            named,
+        } => {
+            let mut verdict = singular(state, *component, word, explain);
+            verdict.culprit = named.then_some(word.as_str());
+            verdict
+        }
+        Resolved::Motion {
+            test,
+            rotation,
+            args,
+        } => {
             let culprit = args.first().and_then(culprit_of);
-            let mut verdict = if name == "singular" {
-                let component = match args.first() {
-                    Some(Expr::Ref(word)) => word.text.as_str(),
-                    _ => "any",
+            let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
+                return Verdict::unresolved("direction", culprit);
+            };
+            if dir.norm() <= 1e-12 {
+                // Reported as a zero direction already.
+                return Verdict::new(true, "the direction is zero");
+            }
+            let dir = dir.normalize();
+            let mut verdict = if *rotation {
+                let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
+                    return Verdict::unresolved(
+                        "rotation centre",
+                        args.get(1).and_then(culprit_of),
+                    );
                 };
-                singular(state, component, explain)
+                rotation_predicate(*test, dir, centre, state, source, kind, explain)
             } else {
-                let Some(dir) = args.first().and_then(|arg| values.vector(arg)) else {
-                    return Verdict::unresolved("direction", culprit);
-                };
-                if dir.norm() <= 1e-12 {
-                    // Reported as a zero direction already.
-                    return Verdict::new(true, "the direction is zero");
-                }
-                let dir = dir.normalize();
-                if DIRECTION_PREDICATES.contains(&name) {
-                    translation_predicate(name, dir, state, source, kind, explain)
-                } else {
-                    let Some(centre) = args.get(1).and_then(|arg| values.vector(arg)) else {
-                        return Verdict::unresolved(
-                            "rotation centre",
-                            args.get(1).and_then(culprit_of),
-                        );
-                    };
-                    rotation_predicate(name, dir, centre, state, source, kind, explain)
-                }
+                translation_predicate(*test, dir, state, source, kind, explain)
             };
             verdict.culprit = verdict.culprit.or(culprit);
             verdict
         }
-        Predicate::Transition {
+        Resolved::Transition {
             component,
             from,
             to,
-            ..
         } => {
             let (holds, why) = transition_holds(
-                &component.text,
-                &from.text,
-                &to.text,
+                *component,
+                (from.0, &from.1),
+                (to.0, &to.1),
                 &source.facts.indices,
                 &target.facts.indices,
                 explain,
@@ -321,25 +451,25 @@ pub fn evaluate<'p>(
                 ),
             )
         }
-        Predicate::Flag(name) => {
-            let given = values.flag(&name.text);
+        Resolved::Flag(name) => {
+            let given = values.flag(name);
             Verdict::new(
                 given,
                 if given {
-                    why!(explain, "`{}` is given", name.text)
+                    why!(explain, "`{}` is given", name)
                 } else {
-                    why!(explain, "`{}` is not given", name.text)
+                    why!(explain, "`{}` is not given", name)
                 },
             )
         }
-        Predicate::Not(inner, _) => {
+        Resolved::Not(inner) => {
             let inner = evaluate(inner, kind, source, target, values, explain);
             Verdict {
                 holds: !inner.holds && !inner.unresolved,
                 ..inner
             }
         }
-        Predicate::And(operands, _) => {
+        Resolved::And(operands) => {
             let mut last = Verdict::new(true, "");
             for operand in operands {
                 last = evaluate(operand, kind, source, target, values, explain);
@@ -349,7 +479,7 @@ pub fn evaluate<'p>(
             }
             last
         }
-        Predicate::Or(operands, _) => {
+        Resolved::Or(operands) => {
             let mut verdicts: Vec<Verdict> = Vec::new();
             for operand in operands {
                 let verdict = evaluate(operand, kind, source, target, values, explain);
@@ -388,20 +518,21 @@ fn describe_contact(contact: &ContactFact) -> String {
     )
 }
 
-fn singular(state: NamedFacts, component: &str, explain: bool) -> Verdict<'static> {
+fn singular(
+    state: NamedFacts,
+    component: DofComponent,
+    word: &str,
+    explain: bool,
+) -> Verdict<'static> {
     let [t, r] = state.facts.indices.singular;
     let count = match component {
-        "translation" => t,
-        "rotation" => r,
-        _ => t + r,
+        DofComponent::Translation => t,
+        DofComponent::Rotation => r,
+        DofComponent::Any => t + r,
     };
     Verdict::new(
         count > 0,
-        why!(
-            explain,
-            "`{}` has {count} singular {component} DOF",
-            state.name
-        ),
+        why!(explain, "`{}` has {count} singular {word} DOF", state.name),
     )
 }
 
@@ -453,7 +584,7 @@ struct Situation<'a> {
 }
 
 fn motion_verdict(
-    name: &str,
+    test: MotionTest,
     what: &str,
     rate: Rate,
     situation: Situation,
@@ -467,8 +598,8 @@ fn motion_verdict(
         explain,
     } = situation;
     let contacts = &state.facts.contacts;
-    match name {
-        "maintaining" => {
+    match test {
+        MotionTest::Maintaining => {
             let breaking = contacts
                 .iter()
                 .filter(|contact| contact.group.is_none())
@@ -506,7 +637,7 @@ fn motion_verdict(
                 }
             }
         }
-        "detaching" => match obstacle(contacts, rate) {
+        MotionTest::Detaching => match obstacle(contacts, rate) {
             Some((contact, rate)) => Verdict::new(
                 false,
                 why!(
@@ -544,7 +675,7 @@ fn motion_verdict(
                 }
             }
         },
-        _ => match obstacle(contacts, rate) {
+        MotionTest::Blocked => match obstacle(contacts, rate) {
             Some((contact, rate)) => Verdict::new(
                 true,
                 why!(
@@ -600,7 +731,7 @@ fn motion_verdict(
 }
 
 fn translation_predicate(
-    name: &str,
+    test: MotionTest,
     dir: Vector,
     state: NamedFacts,
     source: NamedFacts,
@@ -612,7 +743,7 @@ fn translation_predicate(
     // the suggestion of a failure only.
     let tangent = explain.then(|| tangent_part(dir, state.facts)).flatten();
     motion_verdict(
-        name,
+        test,
         &why!(explain, "moving along {}", vec3(&dir)),
         &rate,
         Situation {
@@ -652,7 +783,7 @@ fn tangent_part(dir: Vector, facts: &StateFacts) -> Option<Vector> {
 }
 
 fn rotation_predicate(
-    name: &str,
+    test: MotionTest,
     axis: Vector,
     centre: Vector,
     state: NamedFacts,
@@ -668,9 +799,8 @@ fn rotation_predicate(
             DIRECTION_TOLERANCE * lever.norm().max(1.0),
         )
     };
-    let plain = name.trim_start_matches("rotation_");
     motion_verdict(
-        plain,
+        test,
         &why!(
             explain,
             "rotating about {} through {} mm",
@@ -697,11 +827,11 @@ fn triple_of(indices: &DofIndices, component: usize) -> Triple {
     }
 }
 
-fn count(triple: Triple, kind: &str) -> usize {
+fn count(triple: Triple, kind: DofKind) -> usize {
     match kind {
-        "maintaining" => triple.maintaining,
-        "detaching" => triple.detaching,
-        _ => triple.constraining,
+        DofKind::Maintaining => triple.maintaining,
+        DofKind::Detaching => triple.detaching,
+        DofKind::Constraining | DofKind::Singular => triple.constraining,
     }
 }
 
@@ -711,18 +841,20 @@ fn count(triple: Triple, kind: &str) -> usize {
 ///   (singular DOFs are counted as maintaining, so the maintaining count need not fall);
 /// - `singular -> b`: the source has singular DOFs and the count of `b` grows;
 /// - `a -> singular` for another `a`: the count of `a` falls and the target has singular DOFs.
+///
+/// The kinds come with their words, for the explanation.
 pub fn transition_holds(
-    component: &str,
-    from: &str,
-    to: &str,
+    component: DofComponent,
+    (from, from_word): (DofKind, &str),
+    (to, to_word): (DofKind, &str),
     source: &DofIndices,
     target: &DofIndices,
     explain: bool,
 ) -> (bool, String) {
     let components: &[(usize, &str)] = match component {
-        "translation" => &[(0, "translation")],
-        "rotation" => &[(1, "rotation")],
-        _ => &[(0, "translation"), (1, "rotation")],
+        DofComponent::Translation => &[(0, "translation")],
+        DofComponent::Rotation => &[(1, "rotation")],
+        DofComponent::Any => &[(0, "translation"), (1, "rotation")],
     };
     let mut reasons = Vec::new();
     for &(index, label) in components {
@@ -730,7 +862,7 @@ pub fn transition_holds(
         let restricted = (source.restricted[index], target.restricted[index]);
         let singular = (source.singular[index], target.singular[index]);
         let (holds, why) = match (from, to) {
-            ("maintaining", "singular") => (
+            (DofKind::Maintaining, DofKind::Singular) => (
                 restricted.1 > restricted.0 && singular.1 > 0,
                 why!(
                     explain,
@@ -741,21 +873,21 @@ pub fn transition_holds(
                     singular.1
                 ),
             ),
-            ("singular", to) => (
+            (DofKind::Singular, to) => (
                 singular.0 > 0 && count(t, to) > count(s, to),
                 why!(
                     explain,
-                    "{label}: singular {} in the source, {to} {} → {}",
+                    "{label}: singular {} in the source, {to_word} {} → {}",
                     singular.0,
                     count(s, to),
                     count(t, to)
                 ),
             ),
-            (from, "singular") => (
+            (from, DofKind::Singular) => (
                 count(t, from) < count(s, from) && singular.1 > 0,
                 why!(
                     explain,
-                    "{label}: {from} {} → {}, singular {} → {}",
+                    "{label}: {from_word} {} → {}, singular {} → {}",
                     count(s, from),
                     count(t, from),
                     singular.0,
@@ -766,7 +898,7 @@ pub fn transition_holds(
                 count(t, from) < count(s, from) && count(t, to) > count(s, to),
                 why!(
                     explain,
-                    "{label}: {from} {} → {}, {to} {} → {}",
+                    "{label}: {from_word} {} → {}, {to_word} {} → {}",
                     count(s, from),
                     count(t, from),
                     count(s, to),
@@ -823,8 +955,9 @@ mod tests {
             span: Span::default(),
         };
         let requires = |predicate: &Predicate| {
+            let resolved = Resolved::new(predicate);
             let verdict = evaluate(
-                predicate,
+                &resolved,
                 ContractKind::Requires,
                 state,
                 state,
@@ -847,6 +980,16 @@ mod tests {
 
     #[test]
     fn transitions_follow_the_design_table() {
+        let transition_holds = |component, from, to, source, target, explain| {
+            super::transition_holds(
+                DofComponent::of(component),
+                (DofKind::of(from), from),
+                (DofKind::of(to), to),
+                source,
+                target,
+                explain,
+            )
+        };
         let free = DofIndices::new([3, 0, 0], [3, 0, 0], [0, 0], [0, 0]);
         let vertex = DofIndices::new([2, 1, 0], [3, 0, 0], [1, 0], [0, 0]);
         assert!(

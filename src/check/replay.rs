@@ -740,12 +740,13 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         };
         // A parameter without a value fails every contract that reads it; one report says so.
         let mut reported_unresolved = false;
-        for contract in binding.skill.decl.contracts.items() {
+        let skill = binding.skill;
+        for (contract, predicate) in skill.decl.contracts.items().zip(&skill.predicates) {
             if target.is_none() && contract.kind == ContractKind::Ensures {
                 continue;
             }
             let holds = contracts::evaluate(
-                &contract.predicate,
+                predicate,
                 contract.kind,
                 source_named,
                 target_named,
@@ -757,7 +758,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                 continue;
             }
             let verdict = contracts::evaluate(
-                &contract.predicate,
+                predicate,
                 contract.kind,
                 source_named,
                 target_named,

@@ -46,6 +46,8 @@ pub struct SkillInfo {
     pub name: String,
     pub params: Vec<ParamInfo>,
     pub decl: SkillDecl,
+    /// The predicates of `decl.contracts`, in their order, resolved for evaluation.
+    pub predicates: Vec<contracts::Resolved>,
     pub file: SourceFile,
     pub stdlib: bool,
 }
@@ -65,6 +67,11 @@ impl SkillInfo {
                 })
                 .collect(),
             decl: decl.clone(),
+            predicates: decl
+                .contracts
+                .items()
+                .map(|contract| contracts::Resolved::new(&contract.predicate))
+                .collect(),
             file: file.clone(),
             stdlib,
         }
