@@ -118,13 +118,6 @@ impl<T> Lines<T> {
     }
 }
 
-/// One line of a block: an item with its trailing comment, a blank line or a comment line.
-enum LineKind<T> {
-    Item(T, Option<Comment>),
-    Blank,
-    Comment(Comment),
-}
-
 /// What conditions and predicates share: `and`, `or`, `not` over atoms of their own.
 trait Logic: Sized {
     fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self;
@@ -643,28 +636,30 @@ impl<'t> Descent<'t> {
         Some(Program { items })
     }
 
-    /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line.
+    /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line, added to
+    /// `lines` where it is parsed (an item moves once, into its line); whether there was one.
     fn line_of<T>(
         &mut self,
+        lines: &mut Lines<T>,
         end: impl FnOnce(&mut Self) -> Option<()>,
         item: impl FnOnce(&mut Self) -> Option<T>,
         item_first: bool,
-    ) -> Option<LineKind<T>> {
-        let blank_or_comment = |p: &mut Self| {
+    ) -> bool {
+        let blank_or_comment = |p: &mut Self, lines: &mut Lines<T>| {
             if p.attempt(Self::nl).is_some() {
-                return Some(LineKind::Blank);
+                lines.blank();
+                return true;
             }
-            p.attempt(|p| {
+            let comment = p.attempt(|p| {
                 let comment = p.comment()?;
                 p.ws();
                 p.line_end()?;
-                Some(LineKind::Comment(comment))
-            })
+                Some(comment)
+            });
+            comment.map(|comment| lines.comment(comment)).is_some()
         };
-        if !item_first {
-            if let Some(line) = blank_or_comment(self) {
-                return Some(line);
-            }
+        if !item_first && blank_or_comment(self, lines) {
+            return true;
         }
         let found = self.attempt(|p| {
             let item = item(p)?;
@@ -672,12 +667,15 @@ impl<'t> Descent<'t> {
             let trailing = p.attempt(Self::comment);
             p.ws();
             end(p)?;
-            Some(LineKind::Item(item, trailing))
+            Some((item, trailing))
         });
-        if found.is_some() || !item_first {
-            return found;
+        match found {
+            Some((item, trailing)) => {
+                lines.line(item, trailing);
+                true
+            }
+            None => item_first && blank_or_comment(self, lines),
         }
-        blank_or_comment(self)
     }
 
     fn item(&mut self) -> Option<Item> {
@@ -1027,21 +1025,7 @@ impl<'t> Descent<'t> {
         item_first: bool,
     ) -> Block<T> {
         let mut lines = Lines::new();
-        self.repeat(|p| match p.line_of(end, item, item_first) {
-            Some(LineKind::Item(item, trailing)) => {
-                lines.line(item, trailing);
-                true
-            }
-            Some(LineKind::Blank) => {
-                lines.blank();
-                true
-            }
-            Some(LineKind::Comment(comment)) => {
-                lines.comment(comment);
-                true
-            }
-            None => false,
-        });
+        self.repeat(|p| p.line_of(&mut lines, end, item, item_first));
         lines.finish()
     }
 
@@ -1092,7 +1076,8 @@ impl<'t> Descent<'t> {
 
     /// `statement | guard | on_error`.
     fn task_item(&mut self) -> Option<TaskItem> {
-        if let Some(statement) = self.attempt(Self::statement) {
+        // A statement that fails has consumed nothing (see `statement`).
+        if let Some(statement) = self.statement() {
             return Some(TaskItem::Statement(statement));
         }
         if let Some(guard) = self.attempt(Self::guard) {
@@ -1148,7 +1133,9 @@ impl<'t> Descent<'t> {
 
     /// `statement = _{ call_stmt | motion_stmt | abort_stmt }`.
     fn statement(&mut self) -> Option<Statement> {
-        if let Some(call) = self.attempt(Self::call) {
+        // A call fails only at its name, before it consumes anything: everything after is
+        // optional.
+        if let Some(call) = self.call() {
             return Some(Statement::Call(call));
         }
         if let Some(motion) = self.attempt(Self::motion) {
