@@ -84,9 +84,9 @@ struct Lines<T> {
 }
 
 impl<T> Lines<T> {
-    fn new() -> Self {
+    fn with_capacity(capacity: usize) -> Self {
         Lines {
-            lines: Vec::new(),
+            lines: Vec::with_capacity(capacity),
             pending: Vec::new(),
         }
     }
@@ -628,7 +628,7 @@ impl<'t> Descent<'t> {
     /// `program = { SOI ~ top_line* ~ EOI }`, `top_line = _{ blank | comment_line | top_item }`.
     fn program(&mut self) -> Option<Program> {
         self.ws();
-        let items = self.lines(Self::line_end, Self::item, false);
+        let items = self.lines(Self::line_end, Self::item, false, 0);
         self.ws();
         if self.pos != self.bytes.len() {
             return self.fail();
@@ -880,7 +880,7 @@ impl<'t> Descent<'t> {
         self.ws();
         self.nl()?;
         self.ws();
-        let contracts = self.lines(Self::nl, Self::contract, false);
+        let contracts = self.lines(Self::nl, Self::contract, false, 0);
         Some((header_comment, contracts))
     }
 
@@ -1023,10 +1023,46 @@ impl<'t> Descent<'t> {
         end: impl Fn(&mut Self) -> Option<()> + Copy,
         item: impl Fn(&mut Self) -> Option<T> + Copy,
         item_first: bool,
+        capacity: usize,
     ) -> Block<T> {
-        let mut lines = Lines::new();
+        let mut lines = Lines::with_capacity(capacity);
         self.repeat(|p| p.line_of(&mut lines, end, item, item_first));
         lines.finish()
+    }
+
+    /// The line ends from here to the first `}`: no fewer than the lines of the block that
+    /// starts here, whose brace closes it (unless a nested one comes first), so that its
+    /// line vector is allocated once instead of growing (and copying its lines) by doubling.
+    fn line_ends_before_brace(&self) -> usize {
+        /// Bytes compared in one step: the compiler turns a lane loop into vector operations.
+        const LANES: usize = 32;
+        /// Bytes searched for a brace at once (the search's reduction is once per group).
+        const GROUP: usize = 8 * LANES;
+        let count_until_brace = |bytes: &[u8]| {
+            bytes
+                .iter()
+                .take_while(|byte| **byte != b'}')
+                .filter(|byte| **byte == b'\n')
+                .count()
+        };
+        let mut count = 0;
+        let mut groups = self.bytes[self.pos..].chunks_exact(GROUP);
+        for group in &mut groups {
+            let mut newlines = [0u8; LANES];
+            let mut braces = [false; LANES];
+            for chunk in group.chunks_exact(LANES) {
+                let chunk: &[u8; LANES] = chunk.try_into().expect("chunks of LANES bytes");
+                for lane in 0..LANES {
+                    newlines[lane] += u8::from(chunk[lane] == b'\n');
+                    braces[lane] |= chunk[lane] == b'}';
+                }
+            }
+            if braces.contains(&true) {
+                return count + count_until_brace(group);
+            }
+            count += newlines.iter().map(|n| usize::from(*n)).sum::<usize>();
+        }
+        count + count_until_brace(groups.remainder())
     }
 
     /// `"{" ~ open_comment? ~ nl ~ LINE* ~ block_close` (tasks, skills, `recover`,
@@ -1041,7 +1077,7 @@ impl<'t> Descent<'t> {
         self.ws();
         self.nl()?;
         self.ws();
-        let body = self.lines(Self::line_end, item, true);
+        let body = self.lines(Self::line_end, item, true, self.line_ends_before_brace());
         self.ws();
         self.close(b'}')?;
         Some((open_comment, body))
