@@ -79,6 +79,10 @@ impl SkillInfo {
     pub fn param(&self, name: &str) -> Option<&ParamInfo> {
         self.params.iter().find(|param| param.name == name)
     }
+    /// The position of the parameter `name` in `params`.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|param| param.name == name)
+    }
     pub fn scope(&self) -> Scope<'_> {
         Scope::Skill {
             skill: &self.name,
@@ -141,6 +145,35 @@ impl<'a> Registry<'a> {
     }
     pub fn get(&self, name: &str) -> Option<&'a SkillInfo> {
         self.by_name.get(name).copied()
+    }
+}
+
+/// A set of parameter positions: a bit per parameter, in a word for the first 64 (any skill
+/// a person writes) and in a vector past them.
+#[derive(Default)]
+struct ParamSet {
+    first: u64,
+    more: Vec<usize>,
+}
+
+impl ParamSet {
+    fn insert(&mut self, position: usize) {
+        match u32::try_from(position)
+            .ok()
+            .and_then(|p| 1u64.checked_shl(p))
+        {
+            Some(bit) => self.first |= bit,
+            None => self.more.push(position),
+        }
+    }
+    fn contains(&self, position: usize) -> bool {
+        match u32::try_from(position)
+            .ok()
+            .and_then(|p| 1u64.checked_shl(p))
+        {
+            Some(bit) => self.first & bit != 0,
+            None => self.more.contains(&position),
+        }
     }
 }
 
@@ -300,12 +333,18 @@ pub fn check_call<'a>(
         return None;
     };
     let param_names = || skill.params.iter().map(|param| param.name.as_str());
-    // A call gives a handful of arguments: searching them linearly beats collecting a set.
+    // Which parameters the arguments give, by index: each argument's name is matched once.
+    let mut given = ParamSet::default();
     for (index, arg) in call.args.iter().enumerate() {
-        if call.args[..index]
-            .iter()
-            .any(|earlier| earlier.name.text == arg.name.text)
-        {
+        let position = skill.param_index(&arg.name.text);
+        let duplicate = match position {
+            Some(position) => given.contains(position),
+            // A call gives a handful of arguments: searching them linearly beats a set.
+            None => call.args[..index]
+                .iter()
+                .any(|earlier| earlier.name.text == arg.name.text),
+        };
+        if duplicate {
             sink.push(
                 Problem::error(
                     codes::DUPLICATE,
@@ -316,10 +355,12 @@ pub fn check_call<'a>(
             );
             continue;
         }
-        let Some(param) = skill.param(&arg.name.text) else {
+        let Some(position) = position else {
             sink.push(no_such_parameter(skill, &arg.name, param_names()));
             continue;
         };
+        given.insert(position);
+        let param = &skill.params[position];
         match param.ty {
             Some(Type::Flag) => sink.push(
                 Problem::error(
@@ -385,12 +426,12 @@ pub fn check_call<'a>(
             ),
         }
     }
-    for param in &skill.params {
+    for (position, param) in skill.params.iter().enumerate() {
         let required = param.default.is_none() && param.ty != Some(Type::Flag);
         if !required {
             continue;
         }
-        let given = call.args.iter().any(|arg| arg.name.text == param.name)
+        let given = given.contains(position)
             || given_flag == Some(param.name.as_str())
             || (given_until && param.name == "until");
         if !given {
