@@ -36,6 +36,7 @@ impl SmallString {
         }
     }
 
+    #[inline]
     pub fn as_str(&self) -> &str {
         match &self.0 {
             // SAFETY: the inline bytes are only ever written by `new`, copied whole from a
@@ -56,6 +57,7 @@ impl Default for SmallString {
 
 impl Deref for SmallString {
     type Target = str;
+    #[inline]
     fn deref(&self) -> &str {
         self.as_str()
     }
@@ -110,8 +112,20 @@ impl fmt::Debug for SmallString {
 }
 
 impl PartialEq for SmallString {
+    #[inline]
     fn eq(&self, other: &SmallString) -> bool {
-        self.as_str() == other.as_str()
+        match (&self.0, &other.0) {
+            // The bytes past the length are zero in both (`new` writes them so): the whole
+            // arrays compare in a few word compares, where a `str` compare calls `memcmp`.
+            (
+                Repr::Inline { length, bytes },
+                Repr::Inline {
+                    length: other_length,
+                    bytes: other_bytes,
+                },
+            ) => length == other_length && bytes == other_bytes,
+            _ => self.as_str() == other.as_str(),
+        }
     }
 }
 
