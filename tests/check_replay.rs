@@ -159,3 +159,34 @@ fn thresholds_in_other_units_compare_exactly_with_the_guard() {
         "{rendered}"
     );
 }
+
+#[test]
+fn a_repeated_call_is_reported_again_where_it_breaks_again() {
+    // The same call twice: each copy's problems are its own.
+    let (codes, rendered) = check(
+        "task t from free {\n  depart dir [0, 0, 1] by 10 mm spead 5 mm/s -> free\n  depart dir [0, 0, 1] by 10 mm spead 5 mm/s -> free\n}\n",
+        &mut common::world(),
+    );
+    let unknown = codes
+        .iter()
+        .filter(|code| code.contains("has no parameter `spead`"))
+        .count();
+    assert_eq!(unknown, 2, "{rendered}");
+}
+
+#[test]
+fn a_call_that_held_from_one_state_is_checked_again_from_another() {
+    let clean = "  make_contact_rot axis [0, 1, 0] about [25, 0, 0] mm -> on_top\n";
+    let (once, rendered) = check(
+        &format!("task t from tilted {{\n{clean}}}\n"),
+        &mut common::world(),
+    );
+    assert!(once.is_empty(), "{rendered}");
+    // The repeat starts where the first one ended, on top, and breaks a contract there.
+    let (twice, rendered) = check(
+        &format!("task t from tilted {{\n{clean}{clean}}}\n"),
+        &mut common::world(),
+    );
+    assert!(!twice.is_empty(), "{rendered}");
+    assert!(rendered.contains("from `on_top` to `on_top`"), "{rendered}");
+}

@@ -6,6 +6,7 @@ pub mod contracts;
 pub mod facts;
 mod geometry;
 mod names;
+mod repeats;
 mod replay;
 pub mod scene;
 mod skills;
@@ -28,6 +29,7 @@ pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, Scene
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
 use names::{NameMap, NameSet};
+use repeats::Repeats;
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
@@ -237,7 +239,8 @@ pub fn check_parsed(
     };
     let mut task_names = NameSet::default();
     let mut used: NameSet<&str> = NameSet::default();
-    for task in program.tasks() {
+    let repeats: Vec<Repeats> = program.tasks().map(Repeats::of_task).collect();
+    for (task, repeats) in program.tasks().zip(&repeats) {
         if !task_names.insert(task.name.text.as_str()) {
             sink.push(
                 Problem::error(
@@ -253,7 +256,7 @@ pub fn check_parsed(
         } else {
             sink.push(unknown_state(&task.from, &state_names));
         }
-        check_task(&mut sink, &context, task, &mut used);
+        check_task(&mut sink, &context, task, repeats, &mut used);
     }
 
     for state in &state_order {
@@ -271,8 +274,8 @@ pub fn check_parsed(
 
     let mut replay = Replay::new(sink, &registry, states, geometry);
     replay.check_expectations(&state_order);
-    for task in program.tasks() {
-        replay.task(task);
+    for (task, repeats) in program.tasks().zip(&repeats) {
+        replay.task(task, repeats);
     }
     problems
 }
@@ -312,10 +315,11 @@ pub fn check_task_against(
     if !state_names.contains(task.from.text.as_str()) {
         sink.push(unknown_state(&task.from, &state_names));
     }
-    check_task(&mut sink, &context, task, &mut NameSet::default());
+    let repeats = Repeats::of_task(task);
+    check_task(&mut sink, &context, task, &repeats, &mut NameSet::default());
     let mut replay = Replay::new(sink, &registry, states, geometry);
     replay.requires_without_target = true;
-    replay.task(task);
+    replay.task(task, &repeats);
     let mut report = Report { problems };
     report.sort();
     report
@@ -476,9 +480,12 @@ fn check_task<'p>(
     sink: &mut Sink,
     context: &StatementContext,
     task: &'p TaskDecl,
+    repeats: &Repeats,
     used: &mut NameSet<&'p str>,
 ) {
     let mut handlers = Vec::new();
+    // Per statement: whether its check found no problem.
+    let mut clean: Vec<bool> = Vec::new();
     let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
         if let Some(target) = statement.target() {
             used.insert(&target.text);
@@ -486,6 +493,15 @@ fn check_task<'p>(
     };
     for item in task.body.items() {
         match item {
+            // A call's check reads nothing but the call and the program's names: a repeat of
+            // a clean call is clean, and its target is marked used already.
+            TaskItem::Statement(_)
+                if repeats
+                    .earlier(clean.len())
+                    .is_some_and(|earlier| clean[earlier]) =>
+            {
+                clean.push(true);
+            }
             TaskItem::Guard(guard) => {
                 check_condition(sink, Scope::Task, &guard.condition);
                 if let GuardAction::Recover { body, .. } = &guard.action {
@@ -499,6 +515,7 @@ fn check_task<'p>(
                 handler.body.items().for_each(|s| mark(s, used));
             }
             TaskItem::Statement(statement) => {
+                let before = sink.problems.len();
                 match statement {
                     Statement::Call(call) => {
                         check_call(sink, Scope::Task, context, call);
@@ -506,6 +523,7 @@ fn check_task<'p>(
                     Statement::Motion(motion) => check_motion(sink, Scope::Task, context, motion),
                     Statement::Abort(..) => {}
                 }
+                clean.push(sink.problems.len() == before);
                 mark(statement, used);
             }
         }

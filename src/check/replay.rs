@@ -13,6 +13,7 @@ use crate::lang::units::Dimension;
 use super::contracts::{self, describe_indices, num, NamedFacts, Values};
 use super::facts::{StateFacts, StateGeometry};
 use super::names::NameMap;
+use super::repeats::Repeats;
 use super::skills::{Registry, SkillInfo};
 use super::types::{is_magnitude, Sink};
 
@@ -574,12 +575,16 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         }
     }
 
-    /// Replays one task: guard thresholds, unreachable statements and contracts.
-    pub fn task(&mut self, task: &'a TaskDecl) {
+    /// Replays one task: guard thresholds, unreachable statements and contracts. A repeat of
+    /// a call (`repeats`) from the same source state as a replay of it that found no problem
+    /// is not replayed: it reads the same skill, values, facts and guards.
+    pub fn task(&mut self, task: &'a TaskDecl, repeats: &Repeats) {
         let limits = guard_limits(task);
         let mut current: Option<&'a Name> = Some(&task.from);
         let mut dead: Option<(Span, &'static str)> = None;
         let mut reported_dead = false;
+        // Per statement: the source state of its latest replay that found no problem.
+        let mut clean_from: Vec<Option<Option<&'a str>>> = Vec::new();
         for item in task.body.items() {
             match item {
                 TaskItem::Guard(guard) => {
@@ -595,7 +600,20 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                             reported_dead = true;
                         }
                     }
-                    let never = self.statement(statement, current, &limits);
+                    let index = clean_from.len();
+                    let first = repeats.earlier(index).unwrap_or(index);
+                    let source = current.map(|name| name.text.as_str());
+                    clean_from.push(None);
+                    let never = if clean_from[first] == Some(source) {
+                        None
+                    } else {
+                        let before = self.sink.problems.len();
+                        let never = self.statement(statement, current, &limits);
+                        if never.is_none() && self.sink.problems.len() == before {
+                            clean_from[first] = Some(source);
+                        }
+                        never
+                    };
                     if dead.is_none() {
                         dead = never;
                     }

@@ -1,0 +1,95 @@
+//! Which calls of a task repeat an earlier one (the same skill and values, as a task's cycles
+//! write them): found once per task, so that the checks of names and types and the replay each
+//! skip a repeat of a call they found clean.
+
+use crate::lang::ast::*;
+use crate::lang::spans::{call_fingerprint, same_call};
+
+/// How many distinct calls a repeat is looked for among (the latest): enough for a cycle of a
+/// few skills with a few argument values each, few enough that a call that repeats none costs
+/// little more to check.
+const REMEMBERED: usize = 16;
+
+/// For each statement of a task's body, in order, the earlier statement it repeats (the first
+/// of its kind, which repeats none), if any.
+#[derive(Debug, Default)]
+pub struct Repeats {
+    earlier: Vec<Option<usize>>,
+}
+
+impl Repeats {
+    pub fn of_task(task: &TaskDecl) -> Repeats {
+        // The latest distinct calls: (fingerprint, statement index, call), the oldest replaced
+        // first once there are `REMEMBERED`.
+        let mut recent: Vec<(u64, usize, &Call)> = Vec::new();
+        let mut oldest = 0;
+        let mut earlier = Vec::new();
+        for (index, statement) in task_statements(task).enumerate() {
+            let Statement::Call(call) = statement else {
+                earlier.push(None);
+                continue;
+            };
+            let key = call_fingerprint(call);
+            let found = recent
+                .iter()
+                .find(|(seen_key, _, seen)| *seen_key == key && same_call(seen, call))
+                .map(|(_, seen_index, _)| *seen_index);
+            earlier.push(found);
+            if found.is_none() {
+                if recent.len() < REMEMBERED {
+                    recent.push((key, index, call));
+                } else {
+                    recent[oldest] = (key, index, call);
+                    oldest = (oldest + 1) % REMEMBERED;
+                }
+            }
+        }
+        Repeats { earlier }
+    }
+
+    /// The earlier statement that `statement` (an index into the task's statements) repeats.
+    pub fn earlier(&self, statement: usize) -> Option<usize> {
+        self.earlier.get(statement).copied().flatten()
+    }
+}
+
+/// The statements of a task's body (not those of its `recover` and `on error` blocks), in order:
+/// what [`Repeats`] indexes.
+fn task_statements(task: &TaskDecl) -> impl Iterator<Item = &Statement> {
+    task.body.items().filter_map(|item| match item {
+        TaskItem::Statement(statement) => Some(statement),
+        _ => None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lang::{parse, SourceFile};
+
+    #[test]
+    fn a_call_repeats_the_first_earlier_call_it_is_the_same_as() {
+        let program = parse(&SourceFile::new(
+            "t.skill",
+            "task t from s {\n  a x 1 -> s\n  guard force > 1 N => abort \"f\"\n  b x 1\n  a  x 1  -> s\n  abort \"stop\"\n  b x 2\n  b x 1\n  a x 1 -> s\n}\n",
+        ))
+        .unwrap();
+        let repeats = Repeats::of_task(program.tasks().next().unwrap());
+        let found: Vec<Option<usize>> = (0..7).map(|index| repeats.earlier(index)).collect();
+        assert_eq!(found, [None, None, Some(0), None, None, Some(1), Some(0)]);
+    }
+
+    #[test]
+    fn a_repeat_is_looked_for_among_the_latest_distinct_calls() {
+        let mut text = String::from("task t from s {\n");
+        for value in 0..=REMEMBERED {
+            text.push_str(&format!("  a x {value}\n"));
+        }
+        text.push_str("  a x 0\n  a x 2\n}\n");
+        let program = parse(&SourceFile::new("t.skill", text.as_str())).unwrap();
+        let repeats = Repeats::of_task(program.tasks().next().unwrap());
+        // The first call was replaced by the seventeenth, the second by the first's repeat.
+        assert_eq!(repeats.earlier(REMEMBERED + 1), None);
+        assert_eq!(repeats.earlier(REMEMBERED + 2), Some(2));
+    }
+}
