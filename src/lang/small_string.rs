@@ -9,6 +9,26 @@ use std::ops::Deref;
 /// The longest text kept inline (the type is then as large as a `String`).
 const INLINE_CAPACITY: usize = 22;
 
+/// For each inline length, the masks that keep that many bytes of three little-endian words.
+const KEPT_BYTES: [[u64; 3]; INLINE_CAPACITY + 1] = {
+    let mut masks = [[0; 3]; INLINE_CAPACITY + 1];
+    let mut length = 0;
+    while length <= INLINE_CAPACITY {
+        let mut word = 0;
+        while word < 3 {
+            let kept = length.saturating_sub(8 * word);
+            masks[length][word] = if kept >= 8 {
+                u64::MAX
+            } else {
+                (1u64 << (8 * kept)) - 1
+            };
+            word += 1;
+        }
+        length += 1;
+    }
+    masks
+};
+
 /// A string of any length; up to [`INLINE_CAPACITY`] bytes without a heap allocation.
 #[derive(Clone)]
 pub struct SmallString(Repr);
@@ -36,11 +56,52 @@ impl SmallString {
         }
     }
 
+    /// `text[start..end]` (panics as that slice does), read from `text` as three 8-byte words
+    /// when 24 bytes follow `start`, the bytes past `end` masked off: a parser's names without
+    /// a copy of variable length (which calls `memcpy`).
+    #[inline]
+    pub fn from_range(text: &str, start: usize, end: usize) -> SmallString {
+        let source = text.as_bytes();
+        let length = end.wrapping_sub(start);
+        // Both ends are within the 24 bytes read, so a char boundary is a byte that does not
+        // continue a UTF-8 sequence.
+        let is_boundary = |at: usize| (source[at] as i8) >= -0x40;
+        let fits = length <= INLINE_CAPACITY
+            && source.len() >= 24
+            && start <= source.len() - 24
+            && is_boundary(start)
+            && is_boundary(end);
+        if !fits {
+            return SmallString::from_slice(text, start, end);
+        }
+        let window: &[u8; 24] = source[start..start + 24].try_into().expect("24 bytes");
+        let mask = &KEPT_BYTES[length];
+        let mut words = [0u8; 24];
+        for (word, at) in [0, 8, 16].into_iter().enumerate() {
+            let read = u64::from_le_bytes(window[at..at + 8].try_into().expect("8 bytes"));
+            words[at..at + 8].copy_from_slice(&(read & mask[word]).to_le_bytes());
+        }
+        let mut bytes = [0; INLINE_CAPACITY];
+        bytes.copy_from_slice(&words[..INLINE_CAPACITY]);
+        SmallString(Repr::Inline {
+            length: length as u8,
+            bytes,
+        })
+    }
+
+    /// [`SmallString::from_range`] near the end of the text or for a long string, out of line.
+    #[cold]
+    #[inline(never)]
+    fn from_slice(text: &str, start: usize, end: usize) -> SmallString {
+        SmallString::new(&text[start..end])
+    }
+
     #[inline]
     pub fn as_str(&self) -> &str {
         match &self.0 {
-            // SAFETY: the inline bytes are only ever written by `new`, copied whole from a
-            // `str`, so they are UTF-8 (validating them on every read cost more than parsing).
+            // SAFETY: the inline bytes are only ever written by `new` and `from_range`, copied
+            // whole from a `str` (its slice between two char boundaries), so they are UTF-8
+            // (validating them on every read cost more than parsing).
             Repr::Inline { length, bytes } => unsafe {
                 std::str::from_utf8_unchecked(&bytes[..*length as usize])
             },
@@ -206,6 +267,16 @@ mod tests {
             assert_eq!(small, text);
             assert_eq!(format!("{small:?}"), format!("{text:?}"));
             assert_eq!(format!("{small}"), text);
+        }
+        let text = "a name, ünïcödé, and text enough after it to read whole words";
+        for start in 0..=text.len() {
+            for end in start..=text.len() {
+                if text.is_char_boundary(start) && text.is_char_boundary(end) {
+                    let small = SmallString::from_range(text, start, end);
+                    assert_eq!(small, SmallString::new(&text[start..end]));
+                    assert_eq!(small.as_str(), &text[start..end]);
+                }
+            }
         }
         assert_eq!(
             std::mem::size_of::<SmallString>(),
