@@ -214,8 +214,13 @@ impl<'t> Descent<'t> {
     }
 
     fn fail<T>(&mut self) -> Option<T> {
-        self.furthest = self.furthest.max(self.pos);
+        self.failed_here();
         None
+    }
+
+    /// Notes that a rule failed here (the furthest place), as a skipped attempt would have.
+    fn failed_here(&mut self) {
+        self.furthest = self.furthest.max(self.pos);
     }
 
     fn literal(&mut self, literal: &str) -> Option<()> {
@@ -333,9 +338,10 @@ impl<'t> Descent<'t> {
         Some(self.span_from(start))
     }
 
+    #[inline]
     fn name(&self, span: Span) -> Name {
         Name {
-            text: SmallString::new(&self.text[span.start..span.end]),
+            text: SmallString::from_range(self.text, span.start, span.end),
             span,
         }
     }
@@ -369,13 +375,18 @@ impl<'t> Descent<'t> {
 
     /// Digits from here: how many, and their value (wrapping; exact up to 19 digits).
     fn digits(&mut self) -> (usize, u64) {
-        let start = self.pos;
         let mut value: u64 = 0;
-        while let Some(digit @ b'0'..=b'9') = self.peek() {
-            value = value.wrapping_mul(10).wrapping_add(u64::from(digit - b'0'));
-            self.pos += 1;
+        let mut count = 0;
+        for byte in &self.bytes[self.pos..] {
+            let digit = byte.wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            value = value.wrapping_mul(10).wrapping_add(u64::from(digit));
+            count += 1;
         }
-        (self.pos - start, value)
+        self.pos += count;
+        (count, value)
     }
 
     /// `number`: `-`? digits, an optional fraction and exponent; its value.
@@ -419,14 +430,23 @@ impl<'t> Descent<'t> {
         }
         if !exponent && whole + fraction <= 15 {
             // Both operands are exact (below 2^53 and 10^15), so the one rounding of the
-            // division gives the correctly rounded value, as `str::parse` does.
-            let value = mantissa as f64 / POWERS_OF_TEN[fraction];
+            // division gives the correctly rounded value, as `str::parse` does. (Below 2^63 the
+            // mantissa converts as a signed integer, in one instruction.)
+            let value = mantissa as i64 as f64 / POWERS_OF_TEN[fraction];
             return Some(if negative { -value } else { value });
         }
+        Some(self.long_number(start))
+    }
+
+    /// The value of the number from `start` to here that [`Descent::number`] cannot convert
+    /// exactly by itself (an exponent, or more than 15 digits); out of line, as it is rare.
+    #[cold]
+    #[inline(never)]
+    fn long_number(&mut self, start: usize) -> f64 {
         let span = self.span_from(start);
         let text = &self.text[start..self.pos];
         match text.parse::<f64>() {
-            Ok(value) if value.is_finite() => Some(value),
+            Ok(value) if value.is_finite() => value,
             _ => {
                 self.problems.push(
                     Problem::error(
@@ -436,7 +456,7 @@ impl<'t> Descent<'t> {
                     .at(span, "too large")
                     .help("write a number of at most about 1.8e308 in magnitude"),
                 );
-                Some(0.0)
+                0.0
             }
         }
     }
@@ -661,21 +681,17 @@ impl<'t> Descent<'t> {
         if !item_first && blank_or_comment(self, lines) {
             return true;
         }
+        // The line is added where its end is found: the item moves once, into the line.
         let found = self.attempt(|p| {
             let item = item(p)?;
             p.ws();
             let trailing = p.attempt(Self::comment);
             p.ws();
             end(p)?;
-            Some((item, trailing))
+            lines.line(item, trailing);
+            Some(())
         });
-        match found {
-            Some((item, trailing)) => {
-                lines.line(item, trailing);
-                true
-            }
-            None => item_first && blank_or_comment(self, lines),
-        }
+        found.is_some() || (item_first && blank_or_comment(self, lines))
     }
 
     fn item(&mut self) -> Option<Item> {
@@ -916,6 +932,11 @@ impl<'t> Descent<'t> {
 
     /// `kw_not*`: the start of each `not`, with the limit on their number.
     fn nots(&mut self) -> Vec<usize> {
+        // Most operands have no `not`: the repetition's first attempt would fail here.
+        if !self.is_keyword("not") {
+            self.failed_here();
+            return Vec::new();
+        }
         let mut nots = Vec::new();
         self.repeat(|p| {
             let start = p.pos;
@@ -1374,7 +1395,12 @@ impl<'t> Descent<'t> {
         let first = operand(self)?;
         self.ws();
         let keyword = if or { "or" } else { "and" };
-        // Moved into `operands` when a second operand follows (most conditions have one).
+        // Most conditions have one operand: the repetition's first attempt would fail here.
+        if !self.is_keyword(keyword) {
+            self.failed_here();
+            return Some(first);
+        }
+        // Moved into `operands` when a second operand follows.
         let mut first = Some(first);
         let mut operands: Vec<L> = Vec::new();
         self.repeat(|p| {
