@@ -337,7 +337,7 @@ fn statement() -> BoxedStrategy<Statement> {
                 name,
                 args,
                 flag,
-                until: until.map(Box::new),
+                until,
                 target,
                 span: span()
             })),

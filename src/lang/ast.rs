@@ -337,8 +337,9 @@ pub struct Call {
     pub name: Name,
     pub args: Vec<Arg>,
     pub flag: Option<Name>,
-    /// Boxed: a condition is large, and the statement moves through the parser's attempts.
-    pub until: Option<Box<Condition>>,
+    /// Inline: the parser adds a task's line where it is parsed, so the statement moves little,
+    /// and a box would be an allocation (and a free) per call with a condition.
+    pub until: Option<Condition>,
     pub target: Option<Name>,
     pub span: Span,
 }

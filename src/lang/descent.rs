@@ -1252,10 +1252,10 @@ impl<'t> Descent<'t> {
     }
 
     /// `until_clause = { kw_until ~ condition }`.
-    fn until(&mut self) -> Option<Box<Condition>> {
+    fn until(&mut self) -> Option<Condition> {
         self.keyword("until")?;
         self.ws();
-        self.condition().map(Box::new)
+        self.condition()
     }
 
     /// `motion_stmt = { kw_motion ~ component ~ ("," ~ component)* ~ until_clause? ~
@@ -1276,7 +1276,7 @@ impl<'t> Descent<'t> {
             .is_some()
         });
         self.ws();
-        let until = self.attempt(Self::until);
+        let until = self.attempt(Self::until).map(Box::new);
         self.ws();
         let precise = self.attempt(|p| {
             let start = p.pos;

@@ -304,7 +304,7 @@ impl Printer {
                     self.out.push(' ');
                     self.out.push_str(&flag.text);
                 }
-                self.until_and_target(call.until.as_deref(), &call.target);
+                self.until_and_target(call.until.as_ref(), &call.target);
             }
             Statement::Motion(motion) => {
                 self.out.push_str("motion ");

@@ -29,7 +29,7 @@ pub fn same_call(a: &Call, b: &Call) -> bool {
             .all(|(a, b)| same_expr(&a.value, &b.value) && a.name.text == b.name.text)
         && same_option(&a.target, &b.target, |a, b| a.text == b.text)
         && same_option(&a.flag, &b.flag, |a, b| a.text == b.text)
-        && same_option(&a.until, &b.until, |a, b| same_condition(a, b))
+        && same_option(&a.until, &b.until, same_condition)
         && a.name.text == b.name.text
 }
 
