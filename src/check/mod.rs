@@ -239,7 +239,10 @@ pub fn check_parsed(
     };
     let mut task_names = NameSet::default();
     let mut used: NameSet<&str> = NameSet::default();
-    let repeats: Vec<Repeats> = program.tasks().map(Repeats::of_task).collect();
+    let repeats: Vec<Repeats> = program
+        .tasks()
+        .map(|task| Repeats::of_task(task, file.text()))
+        .collect();
     for (task, repeats) in program.tasks().zip(&repeats) {
         if !task_names.insert(task.name.text.as_str()) {
             sink.push(
@@ -315,7 +318,7 @@ pub fn check_task_against(
     if !state_names.contains(task.from.text.as_str()) {
         sink.push(unknown_state(&task.from, &state_names));
     }
-    let repeats = Repeats::of_task(task);
+    let repeats = Repeats::of_task(task, file.text());
     check_task(&mut sink, &context, task, &repeats, &mut NameSet::default());
     let mut replay = Replay::new(sink, &registry, states, geometry);
     replay.requires_without_target = true;

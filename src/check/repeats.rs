@@ -1,9 +1,9 @@
-//! Which calls of a task repeat an earlier one (the same skill and values, as a task's cycles
-//! write them): found once per task, so that the checks of names and types and the replay each
-//! skip a repeat of a call they found clean.
+//! Which calls of a task repeat an earlier one (written the same, as a task's cycles write
+//! them): found once per task, so that the checks of names and types and the replay each skip
+//! a repeat of a call they found clean.
 
 use crate::lang::ast::*;
-use crate::lang::spans::{call_fingerprint, same_call};
+use crate::lang::spans::call_fingerprint;
 
 /// How many distinct calls a repeat is looked for among (the latest): enough for a cycle of a
 /// few skills with a few argument values each, few enough that a call that repeats none costs
@@ -18,28 +18,35 @@ pub struct Repeats {
 }
 
 impl Repeats {
-    pub fn of_task(task: &TaskDecl) -> Repeats {
-        // The latest distinct calls: (fingerprint, statement index, call), the oldest replaced
+    /// The repeats among `task`'s calls; `text` is the source its spans point into.
+    pub fn of_task(task: &TaskDecl, text: &str) -> Repeats {
+        // The latest distinct calls: (fingerprint, statement index, text), the oldest replaced
         // first once there are `REMEMBERED`.
-        let mut recent: Vec<(u64, usize, &Call)> = Vec::new();
+        let mut recent: Vec<(u64, usize, &str)> = Vec::new();
         let mut oldest = 0;
         let mut earlier = Vec::new();
         for (index, statement) in task_statements(task).enumerate() {
-            let Statement::Call(call) = statement else {
+            // A call's tree is its text's (with the spans moved): the same text is the same
+            // call, found by one comparison of bytes (the fingerprint, of the tree, guards
+            // against a text the spans do not point into).
+            let (Statement::Call(call), Some(written)) = (
+                statement,
+                text.get(statement.span().start..statement.span().end),
+            ) else {
                 earlier.push(None);
                 continue;
             };
             let key = call_fingerprint(call);
             let found = recent
                 .iter()
-                .find(|(seen_key, _, seen)| *seen_key == key && same_call(seen, call))
+                .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
                 .map(|(_, seen_index, _)| *seen_index);
             earlier.push(found);
             if found.is_none() {
                 if recent.len() < REMEMBERED {
-                    recent.push((key, index, call));
+                    recent.push((key, index, written));
                 } else {
-                    recent[oldest] = (key, index, call);
+                    recent[oldest] = (key, index, written);
                     oldest = (oldest + 1) % REMEMBERED;
                 }
             }
@@ -68,15 +75,12 @@ mod tests {
     use crate::lang::{parse, SourceFile};
 
     #[test]
-    fn a_call_repeats_the_first_earlier_call_it_is_the_same_as() {
-        let program = parse(&SourceFile::new(
-            "t.skill",
-            "task t from s {\n  a x 1 -> s\n  guard force > 1 N => abort \"f\"\n  b x 1\n  a  x 1  -> s\n  abort \"stop\"\n  b x 2\n  b x 1\n  a x 1 -> s\n}\n",
-        ))
-        .unwrap();
-        let repeats = Repeats::of_task(program.tasks().next().unwrap());
+    fn a_call_repeats_the_first_earlier_call_written_the_same() {
+        let text = "task t from s {\n  a x 1 -> s\n  guard force > 1 N => abort \"f\"\n  b x 1\n  a  x 1  -> s\n  abort \"stop\"\n  b x 2\n  b x 1\n  a x 1 -> s\n}\n";
+        let program = parse(&SourceFile::new("t.skill", text)).unwrap();
+        let repeats = Repeats::of_task(program.tasks().next().unwrap(), text);
         let found: Vec<Option<usize>> = (0..7).map(|index| repeats.earlier(index)).collect();
-        assert_eq!(found, [None, None, Some(0), None, None, Some(1), Some(0)]);
+        assert_eq!(found, [None, None, None, None, None, Some(1), Some(0)]);
     }
 
     #[test]
@@ -87,7 +91,7 @@ mod tests {
         }
         text.push_str("  a x 0\n  a x 2\n}\n");
         let program = parse(&SourceFile::new("t.skill", text.as_str())).unwrap();
-        let repeats = Repeats::of_task(program.tasks().next().unwrap());
+        let repeats = Repeats::of_task(program.tasks().next().unwrap(), &text);
         // The first call was replaced by the seventeenth, the second by the first's repeat.
         assert_eq!(repeats.earlier(REMEMBERED + 1), None);
         assert_eq!(repeats.earlier(REMEMBERED + 2), Some(2));

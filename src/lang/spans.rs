@@ -1,5 +1,6 @@
 //! Every span of a syntax tree, visited in place: to compare two trees by structure and text
-//! alone ([`without_spans`]); and a call compared so without a copy ([`same_call`]).
+//! alone ([`without_spans`]); and a call's fingerprint, the same for calls that compare so
+//! ([`call_fingerprint`]).
 
 use super::ast::*;
 
@@ -17,25 +18,9 @@ pub fn without_spans<T: Spans + Clone>(tree: &T) -> T {
     copy
 }
 
-/// Whether two calls are the same but for their spans (numbers compared bit for bit), as
-/// `without_spans(a) == without_spans(b)` says, without copying them: the checker skips a call
-/// that repeats one it found clean. The values come first, as calls of a skill differ mostly
-/// in them.
-pub fn same_call(a: &Call, b: &Call) -> bool {
-    a.args.len() == b.args.len()
-        && a.args
-            .iter()
-            .zip(&b.args)
-            .all(|(a, b)| same_expr(&a.value, &b.value) && a.name.text == b.name.text)
-        && same_option(&a.target, &b.target, |a, b| a.text == b.text)
-        && same_option(&a.flag, &b.flag, |a, b| a.text == b.text)
-        && same_option(&a.until, &b.until, same_condition)
-        && a.name.text == b.name.text
-}
-
-/// A number that is the same for calls that are [`same_call`] (from the lengths of their
-/// names and their numbers' bits), and most often differs for calls that are not: comparing
-/// it first makes a search among remembered calls one word compare per call.
+/// A number that is the same for calls that are the same but for their spans (it is made of
+/// the lengths of their names and their numbers' bits), and most often differs for calls that
+/// are not: comparing it first makes a search among remembered calls one word compare each.
 pub fn call_fingerprint(call: &Call) -> u64 {
     /// An odd constant with well-spread bits (the checker's name hash uses it too).
     const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
@@ -55,67 +40,6 @@ pub fn call_fingerprint(call: &Call) -> u64 {
         .as_ref()
         .map_or(0, |target| target.text.len() as u64 + 1));
     hash
-}
-
-#[inline]
-fn same_option<T>(a: &Option<T>, b: &Option<T>, same: impl Fn(&T, &T) -> bool) -> bool {
-    match (a, b) {
-        (Some(a), Some(b)) => same(a, b),
-        (None, None) => true,
-        _ => false,
-    }
-}
-
-fn same_numbers(a: &[f64; 3], b: &[f64; 3]) -> bool {
-    a.map(f64::to_bits) == b.map(f64::to_bits)
-}
-
-#[inline]
-fn same_expr(a: &Expr, b: &Expr) -> bool {
-    match (a, b) {
-        (Expr::Vector(a), Expr::Vector(b)) => {
-            same_numbers(&a.components, &b.components) && a.unit == b.unit
-        }
-        (Expr::Quantity(a), Expr::Quantity(b)) => {
-            a.value.to_bits() == b.value.to_bits() && a.unit == b.unit
-        }
-        (Expr::Text(a), Expr::Text(b)) => a.value == b.value,
-        (Expr::Ref(a), Expr::Ref(b)) => a.text == b.text,
-        (Expr::Condition(a), Expr::Condition(b)) => same_condition(a, b),
-        _ => false,
-    }
-}
-
-fn same_condition(a: &Condition, b: &Condition) -> bool {
-    match (a, b) {
-        (Condition::Compare(a), Condition::Compare(b)) => {
-            a.op == b.op && same_expr(&a.value, &b.value) && same_measure(&a.measure, &b.measure)
-        }
-        (Condition::Ref(a), Condition::Ref(b)) => a.text == b.text,
-        (Condition::Not(a, _), Condition::Not(b, _)) => same_condition(a, b),
-        (Condition::And(a, _), Condition::And(b, _))
-        | (Condition::Or(a, _), Condition::Or(b, _)) => {
-            a.len() == b.len() && a.iter().zip(b).all(|(a, b)| same_condition(a, b))
-        }
-        _ => false,
-    }
-}
-
-#[inline]
-fn same_measure(a: &Measure, b: &Measure) -> bool {
-    let same_direction =
-        |a: &Option<Box<Expr>>, b: &Option<Box<Expr>>| same_option(a, b, |a, b| same_expr(a, b));
-    match (a, b) {
-        (Measure::Force { along: a, .. }, Measure::Force { along: b, .. }) => same_direction(a, b),
-        (Measure::Torque { about: a, .. }, Measure::Torque { about: b, .. }) => {
-            same_direction(a, b)
-        }
-        (Measure::Contacts(_), Measure::Contacts(_))
-        | (Measure::Distance(_), Measure::Distance(_))
-        | (Measure::Angle(_), Measure::Angle(_))
-        | (Measure::Time(_), Measure::Time(_)) => true,
-        _ => false,
-    }
 }
 
 impl Spans for Span {
@@ -384,7 +308,7 @@ mod tests {
     }
 
     #[test]
-    fn calls_are_the_same_when_they_are_equal_without_spans() {
+    fn calls_equal_without_spans_have_the_same_fingerprint() {
         let calls = [
             "make_contact dir [0, 0, -1] speed 5 mm/s",
             "make_contact  dir [0,0,-1]  speed 5 mm/s",
@@ -423,20 +347,17 @@ mod tests {
             .collect();
         for (a, text_a) in parsed.iter().zip(calls) {
             for (b, text_b) in parsed.iter().zip(calls) {
-                if same_call(a, b) {
+                if without_spans(a) == without_spans(b) {
                     assert_eq!(
-                        call_fingerprint(a),
-                        call_fingerprint(b),
+                        call_fingerprint(a) == call_fingerprint(b),
+                        // 0 and -0 compare equal, but their bits differ.
+                        !(text_a.contains("-0 ") ^ text_b.contains("-0 ")),
                         "{text_a} / {text_b}"
                     );
                 }
-                assert_eq!(
-                    same_call(a, b),
-                    without_spans(a) == without_spans(b)
-                        && !(text_a.contains("-0 ") ^ text_b.contains("-0 ")),
-                    "{text_a} / {text_b}"
-                );
             }
         }
+        assert_ne!(call_fingerprint(&parsed[0]), call_fingerprint(&parsed[2]));
+        assert_ne!(call_fingerprint(&parsed[3]), call_fingerprint(&parsed[4]));
     }
 }
