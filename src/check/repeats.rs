@@ -2,8 +2,11 @@
 //! them): found once per task, so that the checks of names and types and the replay each skip
 //! a repeat of a call they found clean.
 
+use std::hash::Hasher;
+
 use crate::lang::ast::*;
-use crate::lang::spans::call_fingerprint;
+
+use super::names::NameHasher;
 
 /// How many distinct calls a repeat is looked for among (the latest): enough for a cycle of a
 /// few skills with a few argument values each, few enough that a call that repeats none costs
@@ -20,15 +23,14 @@ pub struct Repeats {
 impl Repeats {
     /// The repeats among `task`'s calls; `text` is the source its spans point into.
     pub fn of_task(task: &TaskDecl, text: &str) -> Repeats {
-        // The latest distinct calls: (fingerprint, statement index, text), the oldest replaced
+        // The latest distinct calls: (key, statement index, text), the oldest replaced
         // first once there are `REMEMBERED`.
         let mut recent: Vec<(u64, usize, &str)> = Vec::new();
         let mut oldest = 0;
-        let mut earlier = Vec::new();
+        let mut earlier = Vec::with_capacity(task.body.lines.len());
         for (index, statement) in task_statements(task).enumerate() {
             // A call's tree is its text's (with the spans moved): the same text is the same
-            // call, found by one comparison of bytes (the fingerprint, of the tree, guards
-            // against a text the spans do not point into).
+            // call, found by one comparison of bytes after one of keys.
             let (Statement::Call(call), Some(written)) = (
                 statement,
                 text.get(statement.span().start..statement.span().end),
@@ -36,7 +38,7 @@ impl Repeats {
                 earlier.push(None);
                 continue;
             };
-            let key = call_fingerprint(call);
+            let key = call_key(call, written);
             let found = recent
                 .iter()
                 .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
@@ -58,6 +60,17 @@ impl Repeats {
     pub fn earlier(&self, statement: usize) -> Option<usize> {
         self.earlier.get(statement).copied().flatten()
     }
+}
+
+/// A hash of a call's text (the name tables' hash), with the lengths of its name and argument
+/// list and whether it has a target (which guard against a text its spans do not point into).
+fn call_key(call: &Call, text: &str) -> u64 {
+    let mut hasher = NameHasher::default();
+    hasher.write_usize(
+        call.name.text.len() | call.args.len() << 8 | usize::from(call.target.is_some()) << 16,
+    );
+    hasher.write(text.as_bytes());
+    hasher.finish()
 }
 
 /// The statements of a task's body (not those of its `recover` and `on error` blocks), in order:

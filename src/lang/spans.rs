@@ -1,6 +1,5 @@
 //! Every span of a syntax tree, visited in place: to compare two trees by structure and text
-//! alone ([`without_spans`]); and a call's fingerprint, the same for calls that compare so
-//! ([`call_fingerprint`]).
+//! alone ([`without_spans`]).
 
 use super::ast::*;
 
@@ -16,30 +15,6 @@ pub fn without_spans<T: Spans + Clone>(tree: &T) -> T {
     let mut copy = tree.clone();
     copy.each_span(&mut |span| *span = Span::default());
     copy
-}
-
-/// A number that is the same for calls that are the same but for their spans (it is made of
-/// the lengths of their names and their numbers' bits), and most often differs for calls that
-/// are not: comparing it first makes a search among remembered calls one word compare each.
-pub fn call_fingerprint(call: &Call) -> u64 {
-    /// An odd constant with well-spread bits (the checker's name hash uses it too).
-    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-    let mut hash = 0u64;
-    let mut add = |word: u64| hash = (hash.rotate_left(5) ^ word).wrapping_mul(SEED);
-    add(call.name.text.len() as u64);
-    for arg in &call.args {
-        add(arg.name.text.len() as u64);
-        match &arg.value {
-            Expr::Vector(vector) => vector.components.iter().for_each(|c| add(c.to_bits())),
-            Expr::Quantity(quantity) => add(quantity.value.to_bits()),
-            _ => {}
-        }
-    }
-    add(call
-        .target
-        .as_ref()
-        .map_or(0, |target| target.text.len() as u64 + 1));
-    hash
 }
 
 impl Spans for Span {
@@ -305,59 +280,5 @@ mod tests {
         let loose = parse_ok("state  s  =  pose [1,2,3] mm\n");
         assert_ne!(tight, loose);
         assert_eq!(without_spans(&tight), without_spans(&loose));
-    }
-
-    #[test]
-    fn calls_equal_without_spans_have_the_same_fingerprint() {
-        let calls = [
-            "make_contact dir [0, 0, -1] speed 5 mm/s",
-            "make_contact  dir [0,0,-1]  speed 5 mm/s",
-            "make_contact dir [0, 0, -1] speed 6 mm/s",
-            "make_contact dir [0, 0, -1] speed 5 mm/s -> on_top",
-            "make_contact dir [0, 0, -1] speed 5 mm/s -> free",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until force > 5 N and time < 10 s",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until force > 5 N and time < 9 s",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until force > 5 N or time < 10 s",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until force along [0, 0, 1] > 5 N",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until torque about [0, 0, 1] > 5 N*m",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until not contacts > 1",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until distance > 1 mm",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until angle > 1 deg",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until (time < 10 s)",
-            "make_contact dir [0, 0, -1] speed 5 mm/s until done",
-            "make_contact dir [0, 0, -1] speed 5 mm/s precise",
-            "make_contact dir [0, 0, -1] speed -0 mm/s",
-            "make_contact dir [0, 0, -1] speed 0 mm/s",
-            "make_contact speed 5 mm/s dir [0, 0, -1]",
-            "make_contact dir [0, 0, -1] speed 5",
-            "make_contact dir d speed 5 mm/s",
-            "make_contact dir \"d\" speed 5 mm/s",
-            "depart dir [0, 0, -1] speed 5 mm/s",
-        ];
-        let parsed: Vec<Call> = calls
-            .iter()
-            .map(|call| {
-                let program = parse_ok(&format!("task t from s {{\n  {call}\n}}\n"));
-                let item = program.tasks().next().unwrap().body.items().next().cloned();
-                match item {
-                    Some(TaskItem::Statement(Statement::Call(call))) => call,
-                    other => panic!("not a call: {other:?}"),
-                }
-            })
-            .collect();
-        for (a, text_a) in parsed.iter().zip(calls) {
-            for (b, text_b) in parsed.iter().zip(calls) {
-                if without_spans(a) == without_spans(b) {
-                    assert_eq!(
-                        call_fingerprint(a) == call_fingerprint(b),
-                        // 0 and -0 compare equal, but their bits differ.
-                        !(text_a.contains("-0 ") ^ text_b.contains("-0 ")),
-                        "{text_a} / {text_b}"
-                    );
-                }
-            }
-        }
-        assert_ne!(call_fingerprint(&parsed[0]), call_fingerprint(&parsed[2]));
-        assert_ne!(call_fingerprint(&parsed[3]), call_fingerprint(&parsed[4]));
     }
 }
