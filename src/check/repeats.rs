@@ -56,6 +56,11 @@ impl Repeats {
         Repeats { earlier }
     }
 
+    /// How many statements the task has.
+    pub fn statements(&self) -> usize {
+        self.earlier.len()
+    }
+
     /// The earlier statement that `statement` (an index into the task's statements) repeats.
     pub fn earlier(&self, statement: usize) -> Option<usize> {
         self.earlier.get(statement).copied().flatten()

@@ -584,7 +584,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         let mut dead: Option<(Span, &'static str)> = None;
         let mut reported_dead = false;
         // Per statement: the source state of its latest replay that found no problem.
-        let mut clean_from: Vec<Option<Option<&'a str>>> = Vec::new();
+        let mut clean_from: Vec<Option<Option<&'a str>>> = Vec::with_capacity(repeats.statements());
         for item in task.body.items() {
             match item {
                 TaskItem::Guard(guard) => {
