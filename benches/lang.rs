@@ -54,8 +54,16 @@ fn world() -> FactTable {
         .with(Pose::translation(30.0, 0.0, 0.0), facts(false))
 }
 
+/// Whether every call of the generated task differs from every other (its speeds and distances
+/// by thousandths), so that no check is skipped as a repeat of a call already found clean.
+#[derive(Clone, Copy)]
+enum Calls {
+    Cycle,
+    AllDistinct,
+}
+
 /// A task of `n` statements alternating make_contact and depart, with a guard and comments.
-fn program(n: usize) -> String {
+fn program(n: usize, calls: Calls) -> String {
     let mut text = String::from(
         "scene \"scene.toml\"\nhold peg in block\n\n\
          state free = pose [0, 0, 50] mm expect t(3,0,0) r(3,0,0)\n\
@@ -63,13 +71,20 @@ fn program(n: usize) -> String {
          task cycle from free {\n  guard force > 30 N or torque > 2 N*m => abort \"excess force\"\n",
     );
     for i in 0..n {
+        let step = match calls {
+            Calls::Cycle => 0.0,
+            Calls::AllDistinct => i as f64 * 1e-3,
+        };
         if i % 2 == 0 {
             text.push_str(&format!(
                 "  make_contact dir [0, 0, -1] speed {} mm/s until force > 5 N and time < 10 s -> on_top  # {i}\n",
-                5 + i % 7
+                (5 + i % 7) as f64 + step
             ));
         } else {
-            text.push_str("  depart dir [0, 0, 1] by 10 mm speed 20 mm/s -> free\n");
+            text.push_str(&format!(
+                "  depart dir [0, 0, 1] by {} mm speed 20 mm/s -> free\n",
+                10.0 + step
+            ));
         }
     }
     text.push_str("}\n");
@@ -77,36 +92,41 @@ fn program(n: usize) -> String {
 }
 
 fn bench(c: &mut Criterion) {
-    let text = program(1000);
     let scene = SceneInfo {
         path: "scene.toml".into(),
         held: "peg".into(),
         environment: "block".into(),
         objects: vec!["block".into(), "peg".into()],
     };
-    // The program must check clean, or the benchmark measures error paths.
-    let mut geometry = world();
-    let report = check_source(
-        &SourceFile::new("bench.skill", text.as_str()),
-        Some(&scene),
-        Some(&mut geometry),
-    );
-    assert!(report.report.is_empty(), "{}", report.render());
     apo::check::stdlib();
+    for (calls, name) in [
+        (Calls::Cycle, ""),
+        (Calls::AllDistinct, ", no call repeated"),
+    ] {
+        let text = program(1000, calls);
+        // The program must check clean, or the benchmark measures error paths.
+        let mut geometry = world();
+        let report = check_source(
+            &SourceFile::new("bench.skill", text.as_str()),
+            Some(&scene),
+            Some(&mut geometry),
+        );
+        assert!(report.report.is_empty(), "{}", report.render());
 
-    c.bench_function("parse 1000 statements", |b| {
-        b.iter(|| parse(&SourceFile::new("bench.skill", black_box(text.as_str()))))
-    });
-    c.bench_function("parse + check 1000 statements", |b| {
-        b.iter(|| {
-            let mut geometry = world();
-            check_source(
-                &SourceFile::new("bench.skill", black_box(text.as_str())),
-                Some(&scene),
-                Some(&mut geometry),
-            )
-        })
-    });
+        c.bench_function(&format!("parse 1000 statements{name}"), |b| {
+            b.iter(|| parse(&SourceFile::new("bench.skill", black_box(text.as_str()))))
+        });
+        c.bench_function(&format!("parse + check 1000 statements{name}"), |b| {
+            b.iter(|| {
+                let mut geometry = world();
+                check_source(
+                    &SourceFile::new("bench.skill", black_box(text.as_str())),
+                    Some(&scene),
+                    Some(&mut geometry),
+                )
+            })
+        });
+    }
 }
 
 /// The peg-in-hole program (real recording's geometry) with its task repeated to 980

@@ -13,6 +13,7 @@ use crate::lang::units::Dimension;
 use super::contracts::{self, describe_indices, num, NamedFacts, Values};
 use super::facts::{StateFacts, StateGeometry};
 use super::names::NameMap;
+use super::repeats::Repeats;
 use super::skills::{Registry, SkillInfo};
 use super::types::{is_magnitude, Sink};
 
@@ -443,7 +444,13 @@ pub struct Replay<'a, 's, 'g> {
     /// REPL's ad-hoc statements); `apo check` checks contracts only between two states.
     pub requires_without_target: bool,
     facts: NameMap<String, Option<Rc<StateFacts>>>,
+    /// The last two states looked up, newest first: a statement's source is the previous
+    /// statement's target, so most lookups find their state here without hashing its name.
+    recent: [Option<RecentFacts<'a>>; 2],
 }
+
+/// A state's name and its facts (`None`: the state cannot be analysed).
+type RecentFacts<'a> = (&'a str, Option<Rc<StateFacts>>);
 
 impl<'a, 's, 'g> Replay<'a, 's, 'g> {
     pub fn new(
@@ -459,17 +466,31 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             geometry,
             requires_without_target: false,
             facts: NameMap::default(),
+            recent: [None, None],
         }
     }
 
     /// The facts of a state, analysed once; a failure is reported once, at the state.
-    fn facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
-        if let Some(known) = self.facts.get(name) {
-            return known.clone();
+    fn facts(&mut self, name: &'a str) -> Option<Rc<StateFacts>> {
+        match &self.recent {
+            [Some((recent, facts)), _] if *recent == name => return facts.clone(),
+            [_, Some((recent, facts))] if *recent == name => {
+                let facts = facts.clone();
+                self.recent.swap(0, 1);
+                return facts;
+            }
+            _ => {}
         }
-        let computed = self.compute_facts(name);
-        self.facts.insert(name.to_string(), computed.clone());
-        computed
+        let facts = match self.facts.get(name) {
+            Some(known) => known.clone(),
+            None => {
+                let computed = self.compute_facts(name);
+                self.facts.insert(name.to_string(), computed.clone());
+                computed
+            }
+        };
+        self.recent = [Some((name, facts.clone())), self.recent[0].take()];
+        facts
     }
 
     fn compute_facts(&mut self, name: &str) -> Option<Rc<StateFacts>> {
@@ -554,12 +575,16 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         }
     }
 
-    /// Replays one task: guard thresholds, unreachable statements and contracts.
-    pub fn task(&mut self, task: &'a TaskDecl) {
+    /// Replays one task: guard thresholds, unreachable statements and contracts. A repeat of
+    /// a call (`repeats`) from the same source state as a replay of it that found no problem
+    /// is not replayed: it reads the same skill, values, facts and guards.
+    pub fn task(&mut self, task: &'a TaskDecl, repeats: &Repeats) {
         let limits = guard_limits(task);
         let mut current: Option<&'a Name> = Some(&task.from);
         let mut dead: Option<(Span, &'static str)> = None;
         let mut reported_dead = false;
+        // Per statement: the source state of its latest replay that found no problem.
+        let mut clean_from: Vec<Option<Option<&'a str>>> = Vec::with_capacity(repeats.statements());
         for item in task.body.items() {
             match item {
                 TaskItem::Guard(guard) => {
@@ -575,7 +600,20 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                             reported_dead = true;
                         }
                     }
-                    let never = self.statement(statement, current, &limits);
+                    let index = clean_from.len();
+                    let first = repeats.earlier(index).unwrap_or(index);
+                    let source = current.map(|name| name.text.as_str());
+                    clean_from.push(None);
+                    let never = if clean_from[first] == Some(source) {
+                        None
+                    } else {
+                        let before = self.sink.problems.len();
+                        let never = self.statement(statement, current, &limits);
+                        if never.is_none() && self.sink.problems.len() == before {
+                            clean_from[first] = Some(source);
+                        }
+                        never
+                    };
                     if dead.is_none() {
                         dead = never;
                     }
@@ -720,12 +758,13 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         };
         // A parameter without a value fails every contract that reads it; one report says so.
         let mut reported_unresolved = false;
-        for contract in binding.skill.decl.contracts.items() {
+        let skill = binding.skill;
+        for (contract, predicate) in skill.decl.contracts.items().zip(&skill.predicates) {
             if target.is_none() && contract.kind == ContractKind::Ensures {
                 continue;
             }
             let holds = contracts::evaluate(
-                &contract.predicate,
+                predicate,
                 contract.kind,
                 source_named,
                 target_named,
@@ -737,7 +776,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                 continue;
             }
             let verdict = contracts::evaluate(
-                &contract.predicate,
+                predicate,
                 contract.kind,
                 source_named,
                 target_named,
@@ -757,7 +796,6 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             let call = binding.call;
             let span = verdict
                 .culprit
-                .as_deref()
                 .and_then(|param| binding.arg_span(param))
                 .unwrap_or(call.name.span);
             let mut help = contract

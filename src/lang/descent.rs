@@ -41,8 +41,19 @@ const POWERS_OF_TEN: [f64; 16] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
 ];
 
+/// `wc = _{ ASCII_ALPHANUMERIC | "_" }` by byte: one load where every name's bytes are read.
+const WORD_BYTES: [bool; 256] = {
+    let mut table = [false; 256];
+    let mut byte = 0;
+    while byte < 256 {
+        table[byte] = (byte as u8).is_ascii_alphanumeric() || byte == b'_' as usize;
+        byte += 1;
+    }
+    table
+};
+
 fn is_wc(byte: u8) -> bool {
-    byte.is_ascii_alphanumeric() || byte == b'_'
+    WORD_BYTES[usize::from(byte)]
 }
 
 /// Where a rule started: to give the position (and the literal problems found since) back.
@@ -73,9 +84,9 @@ struct Lines<T> {
 }
 
 impl<T> Lines<T> {
-    fn new() -> Self {
+    fn with_capacity(capacity: usize) -> Self {
         Lines {
-            lines: Vec::new(),
+            lines: Vec::with_capacity(capacity),
             pending: Vec::new(),
         }
     }
@@ -105,13 +116,6 @@ impl<T> Lines<T> {
             closing: self.pending,
         }
     }
-}
-
-/// One line of a block: an item with its trailing comment, a blank line or a comment line.
-enum LineKind<T> {
-    Item(T, Option<Comment>),
-    Blank,
-    Comment(Comment),
 }
 
 /// What conditions and predicates share: `and`, `or`, `not` over atoms of their own.
@@ -210,8 +214,13 @@ impl<'t> Descent<'t> {
     }
 
     fn fail<T>(&mut self) -> Option<T> {
-        self.furthest = self.furthest.max(self.pos);
+        self.failed_here();
         None
+    }
+
+    /// Notes that a rule failed here (the furthest place), as a skipped attempt would have.
+    fn failed_here(&mut self) {
+        self.furthest = self.furthest.max(self.pos);
     }
 
     fn literal(&mut self, literal: &str) -> Option<()> {
@@ -324,16 +333,15 @@ impl<'t> Descent<'t> {
             Some(b) if b.is_ascii_alphabetic() || b == b'_' => {}
             _ => return self.fail(),
         }
-        self.pos += 1;
-        while self.peek().is_some_and(is_wc) {
-            self.pos += 1;
-        }
+        let rest = &self.bytes[self.pos + 1..];
+        self.pos += 1 + rest.iter().position(|b| !is_wc(*b)).unwrap_or(rest.len());
         Some(self.span_from(start))
     }
 
+    #[inline]
     fn name(&self, span: Span) -> Name {
         Name {
-            text: SmallString::new(&self.text[span.start..span.end]),
+            text: SmallString::from_range(self.text, span.start, span.end),
             span,
         }
     }
@@ -367,13 +375,18 @@ impl<'t> Descent<'t> {
 
     /// Digits from here: how many, and their value (wrapping; exact up to 19 digits).
     fn digits(&mut self) -> (usize, u64) {
-        let start = self.pos;
         let mut value: u64 = 0;
-        while let Some(digit @ b'0'..=b'9') = self.peek() {
-            value = value.wrapping_mul(10).wrapping_add(u64::from(digit - b'0'));
-            self.pos += 1;
+        let mut count = 0;
+        for byte in &self.bytes[self.pos..] {
+            let digit = byte.wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            value = value.wrapping_mul(10).wrapping_add(u64::from(digit));
+            count += 1;
         }
-        (self.pos - start, value)
+        self.pos += count;
+        (count, value)
     }
 
     /// `number`: `-`? digits, an optional fraction and exponent; its value.
@@ -417,14 +430,23 @@ impl<'t> Descent<'t> {
         }
         if !exponent && whole + fraction <= 15 {
             // Both operands are exact (below 2^53 and 10^15), so the one rounding of the
-            // division gives the correctly rounded value, as `str::parse` does.
-            let value = mantissa as f64 / POWERS_OF_TEN[fraction];
+            // division gives the correctly rounded value, as `str::parse` does. (Below 2^63 the
+            // mantissa converts as a signed integer, in one instruction.)
+            let value = mantissa as i64 as f64 / POWERS_OF_TEN[fraction];
             return Some(if negative { -value } else { value });
         }
+        Some(self.long_number(start))
+    }
+
+    /// The value of the number from `start` to here that [`Descent::number`] cannot convert
+    /// exactly by itself (an exponent, or more than 15 digits); out of line, as it is rare.
+    #[cold]
+    #[inline(never)]
+    fn long_number(&mut self, start: usize) -> f64 {
         let span = self.span_from(start);
         let text = &self.text[start..self.pos];
         match text.parse::<f64>() {
-            Ok(value) if value.is_finite() => Some(value),
+            Ok(value) if value.is_finite() => value,
             _ => {
                 self.problems.push(
                     Problem::error(
@@ -434,7 +456,7 @@ impl<'t> Descent<'t> {
                     .at(span, "too large")
                     .help("write a number of at most about 1.8e308 in magnitude"),
                 );
-                Some(0.0)
+                0.0
             }
         }
     }
@@ -583,34 +605,33 @@ impl<'t> Descent<'t> {
         })
     }
 
+    // The alternatives of a value start with different bytes (`[`, a digit or `-`, `"`, a
+    // letter or `_`), so the first byte picks the one that can match: trying the others first,
+    // as the grammar's ordered choice does, would fail on that byte.
+
     /// `vec_expr = _{ vector | ident }`.
     fn vec_expr(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.ident().map(Expr::Ref),
         }
-        self.ident().map(Expr::Ref)
     }
 
     /// `scalar = _{ quantity | ident }`.
     fn scalar(&mut self) -> Option<Expr> {
-        if let Some(quantity) = self.attempt(Self::quantity) {
-            return Some(Expr::Quantity(quantity));
+        match self.peek() {
+            Some(b'-' | b'0'..=b'9') => self.attempt(Self::quantity).map(Expr::Quantity),
+            _ => self.ident().map(Expr::Ref),
         }
-        self.ident().map(Expr::Ref)
     }
 
     /// `value = _{ vector | quantity | string | ident }`.
     fn value(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'"') => self.attempt(Self::string).map(Expr::Text),
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.scalar(),
         }
-        if let Some(quantity) = self.attempt(Self::quantity) {
-            return Some(Expr::Quantity(quantity));
-        }
-        if let Some(text) = self.attempt(Self::string) {
-            return Some(Expr::Text(text));
-        }
-        self.ident().map(Expr::Ref)
     }
 
     /// `arrow = { "->" ~ ident }`: the target state.
@@ -627,7 +648,7 @@ impl<'t> Descent<'t> {
     /// `program = { SOI ~ top_line* ~ EOI }`, `top_line = _{ blank | comment_line | top_item }`.
     fn program(&mut self) -> Option<Program> {
         self.ws();
-        let items = self.lines(Self::line_end, Self::item, false);
+        let items = self.lines(Self::line_end, Self::item, false, 0);
         self.ws();
         if self.pos != self.bytes.len() {
             return self.fail();
@@ -635,41 +656,42 @@ impl<'t> Descent<'t> {
         Some(Program { items })
     }
 
-    /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line.
+    /// `blank | comment_line | ITEM ~ comment? ~ line_end`, the shape of every line, added to
+    /// `lines` where it is parsed (an item moves once, into its line); whether there was one.
     fn line_of<T>(
         &mut self,
+        lines: &mut Lines<T>,
         end: impl FnOnce(&mut Self) -> Option<()>,
         item: impl FnOnce(&mut Self) -> Option<T>,
         item_first: bool,
-    ) -> Option<LineKind<T>> {
-        let blank_or_comment = |p: &mut Self| {
+    ) -> bool {
+        let blank_or_comment = |p: &mut Self, lines: &mut Lines<T>| {
             if p.attempt(Self::nl).is_some() {
-                return Some(LineKind::Blank);
+                lines.blank();
+                return true;
             }
-            p.attempt(|p| {
+            let comment = p.attempt(|p| {
                 let comment = p.comment()?;
                 p.ws();
                 p.line_end()?;
-                Some(LineKind::Comment(comment))
-            })
+                Some(comment)
+            });
+            comment.map(|comment| lines.comment(comment)).is_some()
         };
-        if !item_first {
-            if let Some(line) = blank_or_comment(self) {
-                return Some(line);
-            }
+        if !item_first && blank_or_comment(self, lines) {
+            return true;
         }
+        // The line is added where its end is found: the item moves once, into the line.
         let found = self.attempt(|p| {
             let item = item(p)?;
             p.ws();
             let trailing = p.attempt(Self::comment);
             p.ws();
             end(p)?;
-            Some(LineKind::Item(item, trailing))
+            lines.line(item, trailing);
+            Some(())
         });
-        if found.is_some() || !item_first {
-            return found;
-        }
-        blank_or_comment(self)
+        found.is_some() || (item_first && blank_or_comment(self, lines))
     }
 
     fn item(&mut self) -> Option<Item> {
@@ -874,7 +896,7 @@ impl<'t> Descent<'t> {
         self.ws();
         self.nl()?;
         self.ws();
-        let contracts = self.lines(Self::nl, Self::contract, false);
+        let contracts = self.lines(Self::nl, Self::contract, false, 0);
         Some((header_comment, contracts))
     }
 
@@ -910,6 +932,11 @@ impl<'t> Descent<'t> {
 
     /// `kw_not*`: the start of each `not`, with the limit on their number.
     fn nots(&mut self) -> Vec<usize> {
+        // Most operands have no `not`: the repetition's first attempt would fail here.
+        if !self.is_keyword("not") {
+            self.failed_here();
+            return Vec::new();
+        }
         let mut nots = Vec::new();
         self.repeat(|p| {
             let start = p.pos;
@@ -931,8 +958,9 @@ impl<'t> Descent<'t> {
 
     /// `pred_atom = _{ "(" ~ predicate ~ ")" | pred_transition | pred_call | pred_ref }`.
     fn pred_atom(&mut self) -> Option<Predicate> {
-        if let Some(inner) = self.attempt(Self::parenthesized) {
-            return Some(inner);
+        // Neither of the other alternatives starts with `(`.
+        if self.peek() == Some(b'(') {
+            return self.attempt(Self::parenthesized);
         }
         if let Some(transition) = self.attempt(Self::pred_transition) {
             return Some(transition);
@@ -1001,10 +1029,10 @@ impl<'t> Descent<'t> {
 
     /// `pred_arg = _{ vector | quantity | ident }`.
     fn pred_arg(&mut self) -> Option<Expr> {
-        if let Some(vector) = self.vector() {
-            return Some(Expr::Vector(vector));
+        match self.peek() {
+            Some(b'[') => self.vector().map(Expr::Vector),
+            _ => self.scalar(),
         }
-        self.scalar()
     }
 
     // ── tasks ──────────────────────────────────────────────────────────────────────────────
@@ -1016,24 +1044,46 @@ impl<'t> Descent<'t> {
         end: impl Fn(&mut Self) -> Option<()> + Copy,
         item: impl Fn(&mut Self) -> Option<T> + Copy,
         item_first: bool,
+        capacity: usize,
     ) -> Block<T> {
-        let mut lines = Lines::new();
-        self.repeat(|p| match p.line_of(end, item, item_first) {
-            Some(LineKind::Item(item, trailing)) => {
-                lines.line(item, trailing);
-                true
-            }
-            Some(LineKind::Blank) => {
-                lines.blank();
-                true
-            }
-            Some(LineKind::Comment(comment)) => {
-                lines.comment(comment);
-                true
-            }
-            None => false,
-        });
+        let mut lines = Lines::with_capacity(capacity);
+        self.repeat(|p| p.line_of(&mut lines, end, item, item_first));
         lines.finish()
+    }
+
+    /// The line ends from here to the first `}`: no fewer than the lines of the block that
+    /// starts here, whose brace closes it (unless a nested one comes first), so that its
+    /// line vector is allocated once instead of growing (and copying its lines) by doubling.
+    fn line_ends_before_brace(&self) -> usize {
+        /// Bytes compared in one step: the compiler turns a lane loop into vector operations.
+        const LANES: usize = 32;
+        /// Bytes searched for a brace at once (the search's reduction is once per group).
+        const GROUP: usize = 8 * LANES;
+        let count_until_brace = |bytes: &[u8]| {
+            bytes
+                .iter()
+                .take_while(|byte| **byte != b'}')
+                .filter(|byte| **byte == b'\n')
+                .count()
+        };
+        let mut count = 0;
+        let mut groups = self.bytes[self.pos..].chunks_exact(GROUP);
+        for group in &mut groups {
+            let mut newlines = [0u8; LANES];
+            let mut braces = [false; LANES];
+            for chunk in group.chunks_exact(LANES) {
+                let chunk: &[u8; LANES] = chunk.try_into().expect("chunks of LANES bytes");
+                for lane in 0..LANES {
+                    newlines[lane] += u8::from(chunk[lane] == b'\n');
+                    braces[lane] |= chunk[lane] == b'}';
+                }
+            }
+            if braces.contains(&true) {
+                return count + count_until_brace(group);
+            }
+            count += newlines.iter().map(|n| usize::from(*n)).sum::<usize>();
+        }
+        count + count_until_brace(groups.remainder())
     }
 
     /// `"{" ~ open_comment? ~ nl ~ LINE* ~ block_close` (tasks, skills, `recover`,
@@ -1048,7 +1098,7 @@ impl<'t> Descent<'t> {
         self.ws();
         self.nl()?;
         self.ws();
-        let body = self.lines(Self::line_end, item, true);
+        let body = self.lines(Self::line_end, item, true, self.line_ends_before_brace());
         self.ws();
         self.close(b'}')?;
         Some((open_comment, body))
@@ -1083,7 +1133,8 @@ impl<'t> Descent<'t> {
 
     /// `statement | guard | on_error`.
     fn task_item(&mut self) -> Option<TaskItem> {
-        if let Some(statement) = self.attempt(Self::statement) {
+        // A statement that fails has consumed nothing (see `statement`).
+        if let Some(statement) = self.statement() {
             return Some(TaskItem::Statement(statement));
         }
         if let Some(guard) = self.attempt(Self::guard) {
@@ -1139,7 +1190,9 @@ impl<'t> Descent<'t> {
 
     /// `statement = _{ call_stmt | motion_stmt | abort_stmt }`.
     fn statement(&mut self) -> Option<Statement> {
-        if let Some(call) = self.attempt(Self::call) {
+        // A call fails only at its name, before it consumes anything: everything after is
+        // optional.
+        if let Some(call) = self.call() {
             return Some(Statement::Call(call));
         }
         if let Some(motion) = self.attempt(Self::motion) {
@@ -1199,10 +1252,10 @@ impl<'t> Descent<'t> {
     }
 
     /// `until_clause = { kw_until ~ condition }`.
-    fn until(&mut self) -> Option<Box<Condition>> {
+    fn until(&mut self) -> Option<Condition> {
         self.keyword("until")?;
         self.ws();
-        self.condition().map(Box::new)
+        self.condition()
     }
 
     /// `motion_stmt = { kw_motion ~ component ~ ("," ~ component)* ~ until_clause? ~
@@ -1223,7 +1276,7 @@ impl<'t> Descent<'t> {
             .is_some()
         });
         self.ws();
-        let until = self.attempt(Self::until);
+        let until = self.attempt(Self::until).map(Box::new);
         self.ws();
         let precise = self.attempt(|p| {
             let start = p.pos;
@@ -1342,6 +1395,13 @@ impl<'t> Descent<'t> {
         let first = operand(self)?;
         self.ws();
         let keyword = if or { "or" } else { "and" };
+        // Most conditions have one operand: the repetition's first attempt would fail here.
+        if !self.is_keyword(keyword) {
+            self.failed_here();
+            return Some(first);
+        }
+        // Moved into `operands` when a second operand follows.
+        let mut first = Some(first);
         let mut operands: Vec<L> = Vec::new();
         self.repeat(|p| {
             p.attempt(|p| {
@@ -1349,14 +1409,19 @@ impl<'t> Descent<'t> {
                 p.ws();
                 operand(p)
             })
-            .map(|next| operands.push(next))
+            .map(|next| {
+                if let Some(first) = first.take() {
+                    operands = Vec::with_capacity(2);
+                    operands.push(first);
+                }
+                operands.push(next);
+            })
             .is_some()
         });
-        if operands.is_empty() {
-            return Some(first);
+        match first {
+            Some(alone) => Some(alone),
+            None => Some(L::combine(or, operands, self.span_from(start))),
         }
-        operands.insert(0, first);
-        Some(L::combine(or, operands, self.span_from(start)))
     }
 
     /// `kw_not* ~ ATOM` (`cond_not`, `pred_not`).
@@ -1383,8 +1448,9 @@ impl<'t> Descent<'t> {
 
     /// `cond_atom = _{ "(" ~ condition ~ ")" | comparison | cond_name }`.
     fn cond_atom(&mut self) -> Option<Condition> {
-        if let Some(inner) = self.attempt(Self::parenthesized) {
-            return Some(inner);
+        // Neither of the other alternatives starts with `(`.
+        if self.peek() == Some(b'(') {
+            return self.attempt(Self::parenthesized);
         }
         if let Some(comparison) = self.attempt(Self::comparison) {
             return Some(Condition::Compare(comparison));
@@ -1408,60 +1474,66 @@ impl<'t> Descent<'t> {
         })
     }
 
-    /// `measure = { m_force | m_torque | m_contacts | m_distance | m_angle | m_time }`.
+    /// `measure = { m_force | m_torque | m_contacts | m_distance | m_angle | m_time }`, the
+    /// keyword found by its first letters (only `torque` and `time` share one).
     fn measure(&mut self) -> Option<Measure> {
         let start = self.pos;
-        for (word, along) in [("force", "along"), ("torque", "about")] {
-            if self.keyword(word).is_some() {
-                self.ws();
-                let direction = self.attempt(|p| {
-                    p.keyword(along)?;
-                    p.ws();
-                    p.vec_expr()
-                });
-                let span = self.span_from(start);
-                return Some(if word == "force" {
-                    Measure::Force {
-                        along: direction,
-                        span,
-                    }
-                } else {
-                    Measure::Torque {
-                        about: direction,
-                        span,
-                    }
-                });
+        match self.peek() {
+            Some(b'f') => {
+                self.keyword("force")?;
+                let along = self.measured_direction("along");
+                Some(Measure::Force {
+                    along,
+                    span: self.span_from(start),
+                })
+            }
+            Some(b't') if self.is_keyword("torque") => {
+                self.keyword("torque")?;
+                let about = self.measured_direction("about");
+                Some(Measure::Torque {
+                    about,
+                    span: self.span_from(start),
+                })
+            }
+            first => {
+                let (word, measure): (&str, fn(Span) -> Measure) = match first {
+                    Some(b't') => ("time", Measure::Time),
+                    Some(b'c') => ("contacts", Measure::Contacts),
+                    Some(b'd') => ("distance", Measure::Distance),
+                    Some(b'a') => ("angle", Measure::Angle),
+                    _ => return self.fail(),
+                };
+                self.keyword(word)?;
+                Some(measure(self.span_from(start)))
             }
         }
-        for (word, make) in [
-            ("contacts", Measure::Contacts as fn(Span) -> Measure),
-            ("distance", Measure::Distance),
-            ("angle", Measure::Angle),
-            ("time", Measure::Time),
-        ] {
-            if self.keyword(word).is_some() {
-                return Some(make(self.span_from(start)));
-            }
-        }
-        self.fail()
+    }
+
+    /// `(kw_along ~ vec_expr)?` after `force`, `(kw_about ~ vec_expr)?` after `torque`.
+    fn measured_direction(&mut self, word: &str) -> Option<Box<Expr>> {
+        self.ws();
+        self.attempt(|p| {
+            p.keyword(word)?;
+            p.ws();
+            p.vec_expr()
+        })
+        .map(Box::new)
     }
 
     /// `cmp_op = @{ "<=" | ">=" | "==" | "!=" | "<" | ">" }`.
     fn compare_op(&mut self) -> Option<CompareOp> {
-        for (symbol, op) in [
-            ("<=", CompareOp::LessEqual),
-            (">=", CompareOp::GreaterEqual),
-            ("==", CompareOp::Equal),
-            ("!=", CompareOp::NotEqual),
-            ("<", CompareOp::Less),
-            (">", CompareOp::Greater),
-        ] {
-            if self.bytes[self.pos..].starts_with(symbol.as_bytes()) {
-                self.pos += symbol.len();
-                return Some(op);
-            }
-        }
-        self.fail()
+        let second = self.bytes.get(self.pos + 1).copied();
+        let (length, op) = match (self.peek(), second) {
+            (Some(b'<'), Some(b'=')) => (2, CompareOp::LessEqual),
+            (Some(b'>'), Some(b'=')) => (2, CompareOp::GreaterEqual),
+            (Some(b'='), Some(b'=')) => (2, CompareOp::Equal),
+            (Some(b'!'), Some(b'=')) => (2, CompareOp::NotEqual),
+            (Some(b'<'), _) => (1, CompareOp::Less),
+            (Some(b'>'), _) => (1, CompareOp::Greater),
+            _ => return self.fail(),
+        };
+        self.pos += length;
+        Some(op)
     }
 }
 
