@@ -99,44 +99,41 @@ impl<'a> Detector<'a> {
             }
             let p = self.held.vertices[v];
             for u in 0..self.env.vertices.len() {
+                if (self.env.vertices[u] - p).norm_squared() > mu * mu {
+                    continue;
+                }
                 // A convex vertex, or a saddle (a hole's rim corner: convex rim edges meeting
                 // a concave wall edge), whose convex edges make singular contacts as well.
                 let saddle = !self.env.vertex_convex[u]
                     && self.env.vertex_edges[u]
                         .iter()
                         .any(|&e| self.env.edges[e].convex);
-                if (self.env.vertex_convex[u] || saddle)
-                    && (self.env.vertices[u] - p).norm_squared() <= mu * mu
-                {
-                    let mut alternatives = Vec::new();
-                    for f in self.env.vertex_faces(u) {
-                        alternatives.extend(self.vertex_face_contact(v, f, true));
-                    }
-                    // A vertex down in a saddle's concave corner (a peg's corner in a slot's
-                    // floor corner) touches the faces on both sides of the concave edge at
-                    // once: regular contacts, not alternatives.
-                    if saddle && self.in_concave_corner(v, u) {
-                        continue;
-                    }
-                    at_vertex.insert((v, u));
-                    for g in self.held.shape.vertex_faces(v) {
-                        alternatives.extend(self.face_vertex_contact(u, g, true));
-                    }
-                    for &eh in &self.held.shape.vertex_edges[v] {
-                        for &ee in &self.env.vertex_edges[u] {
-                            // A saddle's concave edge is no contact of a held edge's.
-                            if self.env.edges[ee].convex {
-                                alternatives.extend(self.edge_edge_contact(eh, ee));
-                            }
-                        }
-                    }
-                    self.add_group(
-                        SingularKind::VertexVertex,
-                        Feature::Vertex(v),
-                        Feature::Vertex(u),
-                        alternatives,
-                    );
+                // A vertex down in a saddle's concave corner (a peg's corner in a slot's floor
+                // corner) touches the faces on both sides of the concave edge at once: regular
+                // contacts, not alternatives.
+                if !(self.env.vertex_convex[u] || (saddle && !self.in_concave_corner(v, u))) {
+                    continue;
                 }
+                at_vertex.insert((v, u));
+                let mut alternatives = Vec::new();
+                for f in self.env.vertex_faces(u) {
+                    alternatives.extend(self.vertex_face_contact(v, f, true));
+                }
+                for g in self.held.shape.vertex_faces(v) {
+                    alternatives.extend(self.face_vertex_contact(u, g, true));
+                }
+                // Only convex edges give EE contacts: none through a saddle's concave edge.
+                for &eh in &self.held.shape.vertex_edges[v] {
+                    for &ee in &self.env.vertex_edges[u] {
+                        alternatives.extend(self.edge_edge_contact(eh, ee));
+                    }
+                }
+                self.add_group(
+                    SingularKind::VertexVertex,
+                    Feature::Vertex(v),
+                    Feature::Vertex(u),
+                    alternatives,
+                );
             }
         }
         // A held vertex on an environment convex edge.
