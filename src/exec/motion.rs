@@ -243,6 +243,10 @@ struct Watch {
     /// A translation along the start state's contacts that awaits a contact force (a
     /// `make_contact`'s from a touching state).
     translation_makes_contact: bool,
+    /// How far past its target's declared position such a translation is next asked whether it
+    /// is in the target state (a contact analysis, once per state tolerance of travel, not
+    /// every control period).
+    next_past_check: f64,
     target: Option<Target>,
 }
 
@@ -318,6 +322,7 @@ impl Watch {
                 && motion.angular.is_none()
                 && !awaited.is_empty()
                 && context.source.as_ref().is_some_and(|(c, _)| !c.is_empty()),
+            next_past_check: 0.0,
             target: context.target.clone(),
         }
     }
@@ -424,11 +429,12 @@ impl Watch {
     }
 
     /// Whether a translation that makes contact is `margin` past its target's declared
-    /// position and still moving at least half its commanded speed: nothing has stopped it, so
-    /// that if the target state is made there it will not push back with the threshold force
-    /// (a peg in a tight hole, pressed onto the far wall, rights itself and slides on down).
+    /// position (and another `margin` past where this last said so) and still moving at least
+    /// half its commanded speed: nothing has stopped it, so that if the target state is made
+    /// there it will not push back with the threshold force (a peg in a tight hole, pressed
+    /// onto the far wall, rights itself and slides on down).
     fn sliding_on_past_target(
-        &self,
+        &mut self,
         plan: &Plan,
         margin: f64,
         [before, now]: [&Pose; 2],
@@ -442,7 +448,11 @@ impl Watch {
         }
         let past = (now.translation.vector - target.pose.translation.vector).dot(&plan.linear_dir);
         let moved = (now.translation.vector - before.translation.vector).dot(&plan.linear_dir);
-        past >= margin && moved >= 0.5 * plan.linear_speed * dt
+        if past < margin.max(self.next_past_check) || moved < 0.5 * plan.linear_speed * dt {
+            return false;
+        }
+        self.next_past_check = past + margin;
+        true
     }
 
     /// Whether the object stopped following the command over the last window.
