@@ -200,6 +200,8 @@ fn dof_error(
 /// chosen with their neighbours in time (`explain`): the expensive part of recognition, and
 /// the same whatever a repair later merges, so kept for the repairs to segment again.
 pub struct AnalysedFrames {
+    /// How the frames are segmented, worked out once for the first segmentation and the repairs.
+    rules: SegmentationRules,
     runs: Vec<segment::Run>,
     /// The segments of the first segmentation that took a neighbour's explanation.
     explained: Vec<Merge>,
@@ -311,6 +313,7 @@ pub fn analyse_frames(
     )
     .map_err(|(index, error)| dof_error(&demonstration.source, frames[index].number)(error))?;
     Ok(AnalysedFrames {
+        rules,
         runs,
         explained,
         relation_pairs,
@@ -327,7 +330,6 @@ pub fn recognize_analysed(
     settings: &RecognizerSettings,
     absorbed: &[usize],
 ) -> Result<Recognition, RecognizeError> {
-    let rules = SegmentationRules::new(scene, settings);
     let Scene {
         demonstration,
         analyzer,
@@ -335,6 +337,7 @@ pub fn recognize_analysed(
     let frames = &demonstration.frames;
     let dof_error = |frame: usize| dof_error(&demonstration.source, frame);
     let AnalysedFrames {
+        rules,
         runs,
         explained,
         relation_pairs,
