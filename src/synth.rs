@@ -152,23 +152,17 @@ pub fn square_peg() -> Synthetic {
         drop: (12, 0),
         lifting: (5, 0),
     };
-    Synthetic {
-        name: "square-peg",
-        description: "A 20 mm square peg into a 30 mm wide, 30 mm deep blind square hole by \
-                      tilt-and-slide: leaning back 30 degrees, its lowest edge set down beside \
-                      the hole and slid to the near rim, dropped in along that rim until its far \
-                      bottom edge meets the far wall, turned upright about that edge (leaving \
-                      the rim) until its face lies on the far wall, and pushed down the far \
-                      wall to the bottom.",
-        held_name: "peg",
-        environment_name: "block",
-        held: TiltAndSlide::peg(),
-        environment: task.block(),
-        truth: task.frames(),
-        period: 0.1,
-        tolerance: 2.5,
-        noise: Noise::SHIPPED,
-    }
+    task.synthetic(
+        "square-peg",
+        "A 20 mm square peg into a 30 mm wide, 30 mm deep blind square hole by \
+         tilt-and-slide: leaning back 30 degrees, its lowest edge set down beside \
+         the hole and slid to the near rim, dropped in along that rim until its far \
+         bottom edge meets the far wall, turned upright about that edge (leaving \
+         the rim) until its face lies on the far wall, and pushed down the far \
+         wall to the bottom.",
+        2.5,
+        Noise::SHIPPED,
+    )
 }
 
 /// A 20 mm square peg into a blind square hole 20.5 mm wide (0.25 mm clearance per side) and
@@ -192,24 +186,18 @@ pub fn tight_square_peg() -> Synthetic {
         drop: (10, 4),
         lifting: (5, 3),
     };
-    Synthetic {
-        name: "tight-square-peg",
-        description: "A 20 mm square peg into a 20.5 mm wide (0.25 mm clearance per side), 30 mm \
-                      deep blind square hole by tilt-and-slide: leaning back 5 degrees, its \
-                      lowest edge set down beside the hole and slid to the near rim, dropped in \
-                      along that rim until its far bottom edge meets the far wall, turned \
-                      upright about that edge (leaving the rim) until its face lies on the far \
-                      wall, and pushed down the far wall to the bottom.",
-        held_name: "peg",
-        environment_name: "block",
-        held: TiltAndSlide::peg(),
-        environment: task.block(),
-        truth: task.frames(),
-        period: 0.1,
-        tolerance: 0.1,
+    task.synthetic(
+        "tight-square-peg",
+        "A 20 mm square peg into a 20.5 mm wide (0.25 mm clearance per side), 30 mm \
+         deep blind square hole by tilt-and-slide: leaning back 5 degrees, its \
+         lowest edge set down beside the hole and slid to the near rim, dropped in \
+         along that rim until its far bottom edge meets the far wall, turned \
+         upright about that edge (leaving the rim) until its face lies on the far \
+         wall, and pushed down the far wall to the bottom.",
+        0.1,
         // A tracker good enough for a 0.25 mm clearance: well below it, and below the tolerance.
-        noise: Noise::new(0.03, 0.03),
-    }
+        Noise::new(0.03, 0.03),
+    )
 }
 
 /// The square pegs' demonstration: a 20 mm square peg, leaning back by `tilt` (its top towards
@@ -233,6 +221,28 @@ impl TiltAndSlide {
 
     fn peg() -> TriangleMesh {
         shapes::cuboid([-10.0, -10.0, 0.0], [10.0, 10.0, 40.0])
+    }
+
+    /// The task named `name` at contact tolerance `tolerance`, recorded with `noise`.
+    fn synthetic(
+        &self,
+        name: &'static str,
+        description: &'static str,
+        tolerance: f64,
+        noise: Noise,
+    ) -> Synthetic {
+        Synthetic {
+            name,
+            description,
+            held_name: "peg",
+            environment_name: "block",
+            held: Self::peg(),
+            environment: self.block(),
+            truth: self.frames(),
+            period: 0.1,
+            tolerance,
+            noise,
+        }
     }
 
     fn block(&self) -> TriangleMesh {
