@@ -96,6 +96,29 @@ fn with_the_tolerance_estimated_from_the_recording_every_seed_is_right_up_to_one
 }
 
 #[test]
+fn a_touch_the_motion_turns_back_from_is_a_state_however_brief() {
+    // Without noise the estimate is its 0.1 mm floor, and the square peg's far bottom edge
+    // meets the far wall in a single frame before the peg rises along it: shorter than the
+    // persistence, but the motion turns back there, so it is the make_contact's target (it was
+    // merged away as a pass-through, and the program lost its last four statements).
+    let truth = statements("square-peg", Noise::NONE, 0);
+    assert_eq!(truth.len(), 7, "{truth:?}");
+    let (got, tolerance) = statements_estimating("square-peg", Noise::NONE, 0);
+    assert_eq!((got, tolerance), (truth.clone(), 1e-4 * 1e3));
+    for seed in 1..=5 {
+        let (got, tolerance) = statements_estimating("square-peg", Noise::new(0.05, 0.025), seed);
+        assert_eq!(got, truth, "seed {seed}, tolerance {tolerance}");
+    }
+    // The same motion as a 360 Hz stream: the touch lasts some ten frames of the persistence's 36.
+    let demo = synthetic("square-peg").expect("example");
+    let duration = (demo.truth.len() - 1) as f64 * demo.period;
+    let dense = demo.resampled((duration * 360.0).round() as usize + 1);
+    let (mut scene, _) = dense.scene_estimating(Noise::NONE, 0).expect("scene");
+    let recognition = recognize(&mut scene, &RecognizerSettings::default()).expect("recognition");
+    assert_eq!(recognition.statements(), truth);
+}
+
+#[test]
 fn heavy_noise_does_break_recognition() {
     // The study's far end: at 3 mm / 1.5° (the size of the contact tolerance) most seeds fail,
     // so the test above is not passing for want of noise.

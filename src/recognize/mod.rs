@@ -257,6 +257,14 @@ impl SegmentationRules {
         }
     }
 
+    fn motion<'f>(&self, frames: &'f [crate::observe::Frame]) -> segment::Motion<'f> {
+        segment::Motion {
+            frames,
+            rotation_length: self.rotation_length,
+            reach: TURNING_REACH * self.tolerance,
+        }
+    }
+
     fn geometry(&self) -> Geometry<'_> {
         Geometry {
             held: &self.held,
@@ -303,7 +311,8 @@ pub fn analyse_frames(
         hysteresis: false,
         ..rules.persistence.clone()
     };
-    let (segments, _) = segment::segment(&runs, &mut equivalence, &first, &[], number);
+    let motion = rules.motion(frames);
+    let (segments, _) = segment::segment(&runs, &mut equivalence, &first, &motion, &[], number);
     let recording = explain::Recording {
         frames,
         rotation_length: rules.rotation_length,
@@ -354,6 +363,7 @@ pub fn recognize_analysed(
         runs,
         &mut equivalence,
         &rules.persistence,
+        &rules.motion(frames),
         &absorbed,
         number,
     );
@@ -511,6 +521,10 @@ pub fn recognize_analysed(
         starts_at_approach,
     })
 }
+
+/// A short segment's incoming and outgoing motion are measured this many tolerances from its
+/// ends: well beyond the noise the tolerance allows for, so that noise cannot fake a turn.
+const TURNING_REACH: f64 = 2.0;
 
 /// A `depart` goes far enough that the contacts it breaks open by this many of the tolerances
 /// a run verifies states at.

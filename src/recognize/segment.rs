@@ -18,6 +18,13 @@
 //!    state starts at its first persistent frame. Every merge is recorded with its frames and
 //!    the reason.
 //!
+//! 4. Turning back: a segment too short to persist is a state all the same when the motion
+//!    turns back in it (the demonstrator touched and left: a goal reached, not a configuration
+//!    passed through) — the motion into it and out of it, each measured over a reach of a few
+//!    tolerances, point apart by more than a right angle; it has contacts that the frames at
+//!    either end of the reach lack; and that whole neighbourhood lasts less than the persistence
+//!    (a pose dwelling at a boundary, whose flickers may also look so, stays there longer).
+//!
 //! A segment keeps the runs that are its own (*members*), not the flickers merged into it: its
 //! boundary configurations (first and last member frame) and its representative frame (the
 //! member frame nearest the middle of its frame range) come from members only.
@@ -26,6 +33,8 @@ use std::collections::HashMap;
 
 use crate::analysis::FrameAnalysis;
 use crate::contact::{ContactKind, ContactRelation, Feature};
+use crate::geom::na;
+use crate::observe::Frame;
 
 use super::cone::{Configuration, Geometry};
 use super::Merge;
@@ -192,6 +201,58 @@ impl Persistence {
     }
 }
 
+/// The demonstrated motion, to tell a short segment the motion turns back in (module docs, 4).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Motion<'f> {
+    pub frames: &'f [Frame],
+    /// Scene units per radian: how far a rotation moves the held part.
+    pub rotation_length: f64,
+    /// Scene units: how far from a segment's ends its incoming and outgoing motion is measured.
+    pub reach: f64,
+}
+
+impl Motion<'_> {
+    /// The held part's motion from frame `from` to frame `to` (indices): the translation and the
+    /// rotation vector at the rotation length.
+    fn between(&self, from: usize, to: usize) -> na::Vector6<f64> {
+        let (a, b) = (
+            &self.frames[from].held_in_environment,
+            &self.frames[to].held_in_environment,
+        );
+        let turn = (b.rotation * a.rotation.inverse()).scaled_axis() * self.rotation_length;
+        let shift = b.translation.vector - a.translation.vector;
+        na::Vector6::new(shift.x, shift.y, shift.z, turn.x, turn.y, turn.z)
+    }
+
+    /// Whether the motion turns back in `segment` (module docs, 4).
+    fn turns_back_in(&self, runs: &[Run], segment: &Segment, persistence: &Persistence) -> bool {
+        let (first, last) = (segment.first, segment.last);
+        let far = |from: usize, i: usize| self.between(from, i).norm() >= self.reach;
+        let Some(before) = (0..first).rev().find(|&i| far(first, i)) else {
+            return false;
+        };
+        let Some(after) = (last + 1..self.frames.len()).find(|&i| far(last, i)) else {
+            return false;
+        };
+        // The neighbourhood's frames, counted raw: a dwell is long however little it moves.
+        if after - before > persistence.threshold {
+            return false;
+        }
+        if self.between(before, first).dot(&self.between(last, after)) >= 0.0 {
+            return false;
+        }
+        let run_at = |i: usize| &runs[runs.partition_point(|run| run.last < i)];
+        let own = &runs[segment.members[0]].first_analysis.contacts;
+        let lacks = |i: usize| {
+            let there = &run_at(i).first_analysis.contacts;
+            own.contacts
+                .iter()
+                .any(|c| !there.contacts.iter().any(|t| t.pair() == c.pair()))
+        };
+        lacks(before) && lacks(after)
+    }
+}
+
 /// Frames `first..=last` (indices) with the runs that are the state's own.
 #[derive(Debug, Clone)]
 pub(crate) struct Segment {
@@ -301,6 +362,7 @@ pub(crate) fn segment(
     runs: &[Run],
     equivalence: &mut Equivalence,
     persistence: &Persistence,
+    motion: &Motion,
     absorbed: &[usize],
     number: impl Fn(usize) -> usize,
 ) -> (Vec<Segment>, Vec<Merge>) {
@@ -319,9 +381,17 @@ pub(crate) fn segment(
         .collect();
 
     let mut merged = Vec::new();
+    // Whether the motion turns back in a segment, by its frames (merges change them).
+    let mut turning: HashMap<(usize, usize), bool> = HashMap::new();
     while segments.len() > 1 {
         let Some(i) = (0..segments.len())
-            .filter(|&i| !segments[i].persistent)
+            .filter(|&i| {
+                let s = &segments[i];
+                !s.persistent
+                    && !*turning
+                        .entry((s.first, s.last))
+                        .or_insert_with(|| motion.turns_back_in(runs, s, persistence))
+            })
             .min_by_key(|&i| (segments[i].own, i))
         else {
             break;
