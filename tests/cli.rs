@@ -430,3 +430,51 @@ fn a_run_with_friction_and_clearance_reports_its_statements() {
         "{report}"
     );
 }
+
+#[test]
+fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes() {
+    // The t-slot at 360 Hz with 0.05 mm / 0.025° of noise, its tolerance estimated (0.18 mm):
+    // the slot state's indices, cached at the frame that first showed its relation and computed
+    // at the unrounded pose, differed from `apo check`'s at the declared pose, and the repair
+    // merged the state away (three statements instead of four).
+    let dir = scratch("dense-t-slot");
+    let dir_text = dir.to_str().expect("utf-8 path");
+    let out = apo(&[
+        "example",
+        "t-slot",
+        dir_text,
+        "--noise",
+        "0.05,0.025",
+        "--seed",
+        "1",
+        "--frames",
+        "1945",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let scene = dir.join("scene.toml");
+    let declared = std::fs::read_to_string(&scene).expect("scene");
+    let estimated: String = declared
+        .lines()
+        .filter(|line| !line.starts_with("tolerance"))
+        .map(|line| format!("{line}\n"))
+        .collect();
+    std::fs::write(&scene, estimated).expect("scene without a tolerance");
+    let program = dir.join("t-slot.skill");
+    let out = apo(&[
+        "compile",
+        scene.to_str().expect("utf-8"),
+        "-o",
+        program.to_str().expect("utf-8"),
+    ]);
+    let printed = text(&out.stdout) + &text(&out.stderr);
+    assert!(out.status.success(), "{printed}");
+    assert!(printed.contains("estimated"), "{printed}");
+    assert!(!printed.contains("repair"), "{printed}");
+    let skills: Vec<&str> = ["make_contact", "slide", "move_precise", "make_contact"].to_vec();
+    let found: Vec<&str> = printed
+        .lines()
+        .filter_map(|line| line.trim_start().strip_prefix("frame"))
+        .filter_map(|rest| rest.split_whitespace().nth(1))
+        .collect();
+    assert_eq!(found, skills, "{printed}");
+}

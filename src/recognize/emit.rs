@@ -161,6 +161,23 @@ fn unit_vector(v: &Vector) -> String {
     vector(&n)
 }
 
+/// The pose a program declares for `pose` (scene units of `mm` millimetres): rounded as
+/// [`pose_literal`] writes it, and read back as the checker reads it.
+pub(crate) fn as_written(pose: &Pose, mm: f64) -> Pose {
+    let round = |x: f64| (x * 1000.0).round() / 1000.0;
+    let position = (pose.translation.vector * mm).map(round) / mm;
+    let degrees = pose.rotation.scaled_axis() * (180.0 / std::f64::consts::PI);
+    let rotation = if degrees.norm() < 5e-4 {
+        Vector::zeros()
+    } else {
+        degrees.map(round) * (std::f64::consts::PI / 180.0)
+    };
+    Pose::from_parts(
+        na::Translation3::from(position),
+        na::UnitQuaternion::from_scaled_axis(rotation),
+    )
+}
+
 fn pose_literal(pose: &Pose, mm: f64) -> String {
     let position = pose.translation.vector * mm;
     let rotation = pose.rotation.scaled_axis() * (180.0 / std::f64::consts::PI);

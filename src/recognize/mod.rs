@@ -371,6 +371,17 @@ pub fn recognize_analysed(
     merged.sort_by_key(|m| m.frames);
     let dropped = dropped_contacts(runs, number);
 
+    // Each state is the pose the program writes, analysed as `apo check` will analyse it: by a
+    // fresh analyzer, state by state (its per-relation cache filling as the checker's does). A
+    // relation's ranks can differ between poses a few thousandths of a degree apart, so neither
+    // the representative frame's exact pose nor the indices cached at the frame that showed the
+    // relation first will do (the 360 Hz t-slot's slot state was rejected and repaired away).
+    let millimetres_per_unit = demonstration.units.in_metres() * 1e3;
+    let mut as_checked = crate::analysis::Analyzer::new(
+        analyzer.held().clone(),
+        analyzer.environment().clone(),
+        *analyzer.settings(),
+    );
     let mut states: Vec<State> = Vec::new();
     let mut steps: Vec<Step> = Vec::new();
     for (k, seg) in segments.iter().enumerate() {
@@ -391,13 +402,15 @@ pub fn recognize_analysed(
                 .analyze(&frame.held_in_environment)
                 .map_err(dof_error(frame.number))?,
         };
+        let pose = emit::as_written(&analysis.corrected, millimetres_per_unit);
+        let checked = as_checked.analyze(&pose).map_err(dof_error(frame.number))?;
         states.push(State {
             id: states.len(),
             frames: Some([number(seg.first), number(seg.last)]),
             inserted: false,
-            contacts: analysis.contacts,
-            indices: analysis.indices,
-            pose: analysis.corrected,
+            contacts: checked.contacts,
+            indices: checked.indices,
+            pose,
         });
         let Some(next) = segments.get(k + 1) else {
             break;
