@@ -478,3 +478,36 @@ fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes(
         .collect();
     assert_eq!(found, skills, "{printed}");
 }
+
+#[test]
+fn the_tight_pegs_noisy_recordings_compile_to_programs_whose_depart_keeps_the_far_wall() {
+    // Compiled from noisy recordings, the depart's direction is a few thousandths off the far
+    // wall it keeps; taken as not tangent to it, the wall went unpressed, the peg sprang off it
+    // as the wrist unloaded and stayed on the rim the depart was to leave (seeds 1, 4 and 6 of
+    // BENCHMARKS.md's ten failed there).
+    for seed in ["1", "4", "6"] {
+        let dir = scratch(&format!("tight-peg-{seed}"));
+        let dir_text = dir.to_str().expect("utf-8 path");
+        let out = apo(&["example", "tight-square-peg", dir_text, "--seed", seed]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let program = dir.join("tight.skill");
+        let program_text = program.to_str().expect("utf-8");
+        let scene = dir.join("scene.toml");
+        let out = apo(&[
+            "compile",
+            scene.to_str().expect("utf-8"),
+            "-o",
+            program_text,
+        ]);
+        assert!(out.status.success(), "seed {seed}: {}", text(&out.stderr));
+        let out = apo(&["run", program_text, "--friction", "0.3"]);
+        let printed = text(&out.stdout) + &text(&out.stderr);
+        assert!(out.status.success(), "seed {seed}: {printed}");
+        let outcomes: Vec<&str> = printed
+            .lines()
+            .filter_map(|line| line.split_whitespace().nth(2))
+            .filter(|word| ["reached", "recovered", "failed"].contains(word))
+            .collect();
+        assert_eq!(outcomes, vec!["reached"; 7], "seed {seed}: {printed}");
+    }
+}

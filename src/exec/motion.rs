@@ -638,10 +638,13 @@ impl Interpreter<'_> {
         let Some((contacts, _)) = &context.source else {
             return kept;
         };
-        // Only contacts the motion keeps (tangent to it), pressed into along their normals.
+        // Only contacts the motion keeps (tangent to it within the angle that makes two
+        // contact planes one: a compiled direction measured on noisy poses is a few
+        // thousandths off the wall it slides along), pressed into along their normals.
+        let tangent = self.settings.plane_angle.sin();
         let into: Vector = contacts
             .iter()
-            .filter(|c| c.normal.dot(&dir).abs() < 1e-3)
+            .filter(|c| c.normal.dot(&dir).abs() < tangent)
             .map(|c| -c.normal.into_inner())
             .sum();
         let across = into - dir * dir.dot(&into);
