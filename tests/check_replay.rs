@@ -190,3 +190,41 @@ fn a_call_that_held_from_one_state_is_checked_again_from_another() {
     assert!(!twice.is_empty(), "{rendered}");
     assert!(rendered.contains("from `on_top` to `on_top`"), "{rendered}");
 }
+
+#[test]
+fn a_call_whose_contracts_held_is_checked_again_with_another_direction() {
+    // Calls of the same skill between the same states, written differently: the speeds and
+    // distances are not read by the contracts, the last call's direction is.
+    let (codes, rendered) = check(
+        "task t from free {\n  make_contact dir [0, 0, -1] speed 5 mm/s -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n  make_contact dir [0, 0, -1] speed 6 mm/s -> on_top\n  depart dir [0, 0, 1] by 11 mm -> free\n  make_contact dir [1, 0, 0] speed 7 mm/s -> on_top\n}\n",
+        &mut common::world(),
+    );
+    assert_eq!(codes.len(), 1, "{rendered}");
+    assert!(
+        codes[0].contains("breaks `ensures blocked(dir)`"),
+        "{rendered}"
+    );
+    assert!(rendered.contains("[1, 0, 0] speed 7 mm/s"), "{rendered}");
+}
+
+#[test]
+fn an_until_written_as_a_clean_one_is_checked_against_each_tasks_guards() {
+    let call = "  make_contact dir [0, 0, -1] until force > 5 N and time < 10 s -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n";
+    let (codes, rendered) = check(
+        &format!("task low from free {{\n  guard force > 30 N => abort \"f\"\n{call}{call}  make_contact dir [0, 0, -1] until force > 40 N -> on_top\n}}\ntask high from free {{\n  guard force > 4 N => abort \"f\"\n{call}}}\n"),
+        &mut common::world(),
+    );
+    let thresholds: Vec<&String> = codes
+        .iter()
+        .filter(|c| c.starts_with("apo::check::threshold"))
+        .collect();
+    assert_eq!(thresholds.len(), 2, "{rendered}");
+    assert!(
+        thresholds.iter().any(|c| c.contains("threshold 40 N")),
+        "{rendered}"
+    );
+    assert!(
+        thresholds.iter().any(|c| c.contains("threshold 5 N")),
+        "{rendered}"
+    );
+}

@@ -171,6 +171,47 @@ impl Resolved {
     }
 }
 
+/// What a skill's contracts read of a call besides the states' facts: the parameters their
+/// motion predicates name (a literal argument is the same in every call) and the flags, each
+/// once, in the order the predicates first name them.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub vectors: Vec<Expr>,
+    pub flags: Vec<SmallString>,
+}
+
+impl Inputs {
+    pub fn of(predicates: &[Resolved]) -> Inputs {
+        fn collect(predicate: &Resolved, inputs: &mut Inputs) {
+            match predicate {
+                Resolved::Motion { args, .. } => {
+                    for arg in args {
+                        let named = |known: &Expr| matches!((known, arg), (Expr::Ref(a), Expr::Ref(b)) if a.text == b.text);
+                        if matches!(arg, Expr::Ref(_)) && !inputs.vectors.iter().any(named) {
+                            inputs.vectors.push(arg.clone());
+                        }
+                    }
+                }
+                Resolved::Flag(name) => {
+                    if !inputs.flags.contains(name) {
+                        inputs.flags.push(name.clone());
+                    }
+                }
+                Resolved::Not(inner) => collect(inner, inputs),
+                Resolved::And(operands) | Resolved::Or(operands) => {
+                    operands.iter().for_each(|operand| collect(operand, inputs))
+                }
+                Resolved::Singular { .. } | Resolved::Transition { .. } => {}
+            }
+        }
+        let mut inputs = Inputs::default();
+        predicates
+            .iter()
+            .for_each(|predicate| collect(predicate, &mut inputs));
+        inputs
+    }
+}
+
 /// Checks a contract's predicate in its skill's scope.
 pub fn validate(sink: &mut Sink, scope: Scope, kind: ContractKind, predicate: &Predicate) {
     match predicate {

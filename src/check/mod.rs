@@ -29,7 +29,7 @@ pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, Scene
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
 use names::{NameMap, NameSet};
-use repeats::Repeats;
+use repeats::{CleanConditions, Repeats};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
@@ -489,6 +489,7 @@ fn check_task<'p>(
     let mut handlers = Vec::new();
     // Per statement: whether its check found no problem.
     let mut clean: Vec<bool> = Vec::new();
+    let mut clean_untils = CleanConditions::new(sink.file.text());
     let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
         if let Some(target) = statement.target() {
             used.insert(&target.text);
@@ -521,7 +522,7 @@ fn check_task<'p>(
                 let before = sink.problems.len();
                 match statement {
                     Statement::Call(call) => {
-                        check_call(sink, Scope::Task, context, call);
+                        check_call(sink, Scope::Task, context, call, Some(&mut clean_untils));
                     }
                     Statement::Motion(motion) => check_motion(sink, Scope::Task, context, motion),
                     Statement::Abort(..) => {}

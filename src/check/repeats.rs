@@ -67,6 +67,80 @@ impl Repeats {
     }
 }
 
+/// How many clean conditions [`CleanConditions`] remembers: a task's calls write a few.
+const REMEMBERED_CONDITIONS: usize = 4;
+
+/// The latest conditions of a task found clean by a check that reads nothing but the condition
+/// and the task (its guards), by their text: a condition written the same is the same tree (as
+/// a call is, for [`Repeats`]), and is not checked again.
+pub struct CleanConditions<'t> {
+    /// The text the conditions' spans point into.
+    text: &'t str,
+    recent: Vec<&'t str>,
+    oldest: usize,
+}
+
+impl<'t> CleanConditions<'t> {
+    pub fn new(text: &'t str) -> CleanConditions<'t> {
+        CleanConditions {
+            text,
+            recent: Vec::new(),
+            oldest: 0,
+        }
+    }
+
+    fn written(&self, condition: &Condition) -> Option<&'t str> {
+        let span = condition.span();
+        self.text.get(span.start..span.end)
+    }
+
+    /// Whether `condition` is written as one found clean.
+    pub fn contains(&self, condition: &Condition) -> bool {
+        self.written(condition)
+            .is_some_and(|written| self.recent.contains(&written))
+    }
+
+    /// Remembers `condition` as found clean, in place of the oldest when there are
+    /// [`REMEMBERED_CONDITIONS`].
+    pub fn insert(&mut self, condition: &Condition) {
+        let Some(written) = self.written(condition) else {
+            return;
+        };
+        if self.recent.len() < REMEMBERED_CONDITIONS {
+            self.recent.push(written);
+        } else {
+            self.recent[self.oldest] = written;
+            self.oldest = (self.oldest + 1) % REMEMBERED_CONDITIONS;
+        }
+    }
+}
+
+/// Whether `condition` names a parameter anywhere (which a call's binding resolves, so that
+/// its checks read more than the condition).
+pub fn names_parameter(condition: &Condition) -> bool {
+    let expr_names = |expr: &Expr| match expr {
+        Expr::Ref(_) => true,
+        Expr::Condition(inner) => names_parameter(inner),
+        Expr::Vector(_) | Expr::Quantity(_) | Expr::Text(_) => false,
+    };
+    match condition {
+        Condition::Compare(comparison) => {
+            let direction = match &comparison.measure {
+                Measure::Force { along: Some(e), .. } | Measure::Torque { about: Some(e), .. } => {
+                    expr_names(e)
+                }
+                _ => false,
+            };
+            direction || expr_names(&comparison.value)
+        }
+        Condition::Ref(_) => true,
+        Condition::Not(inner, _) => names_parameter(inner),
+        Condition::And(operands, _) | Condition::Or(operands, _) => {
+            operands.iter().any(names_parameter)
+        }
+    }
+}
+
 /// A hash of a call's text (the name tables' hash), with the lengths of its name and argument
 /// list and whether it has a target (which guard against a text its spans do not point into).
 fn call_key(call: &Call, text: &str) -> u64 {

@@ -13,7 +13,7 @@ use crate::lang::units::Dimension;
 use super::contracts::{self, describe_indices, num, NamedFacts, Values};
 use super::facts::{StateFacts, StateGeometry};
 use super::names::NameMap;
-use super::repeats::Repeats;
+use super::repeats::{names_parameter, CleanConditions, Repeats};
 use super::skills::{Registry, SkillInfo};
 use super::types::{is_magnitude, Sink};
 
@@ -447,6 +447,62 @@ pub struct Replay<'a, 's, 'g> {
     /// The last two states looked up, newest first: a statement's source is the previous
     /// statement's target, so most lookups find their state here without hashing its name.
     recent: [Option<RecentFacts<'a>>; 2],
+    /// The latest contract checks that found no problem, at most [`REMEMBERED_CONTRACTS`]
+    /// (the oldest replaced first, at `oldest_clean`): a call whose contracts read the same
+    /// is not evaluated again.
+    clean_contracts: Vec<ContractsKey<'a>>,
+    oldest_clean: usize,
+    /// The `until` conditions written in the current task's statements, naming no parameter,
+    /// that the guards do not block and that can hold: their checks read nothing else.
+    clean_untils: CleanConditions<'s>,
+}
+
+/// How many clean contract checks the replay remembers: a task's calls of a few skills
+/// between a few states, with a few directions.
+const REMEMBERED_CONTRACTS: usize = 16;
+
+/// How many values of a call a contract check is remembered by, at most (a skill's contracts
+/// read one or two; a skill whose contracts read more is checked every time).
+const KEYED_VALUES: usize = 4;
+
+/// All that a call's contracts read: its skill, its states (whose facts are the replay's,
+/// by name), the values of the parameters [`contracts::Inputs`] lists (their bits) and its
+/// flags (a bit each).
+#[derive(PartialEq)]
+struct ContractsKey<'a> {
+    skill: *const SkillInfo,
+    source: &'a str,
+    target: Option<&'a str>,
+    vectors: [Option<[u64; 3]>; KEYED_VALUES],
+    flags: u64,
+}
+
+impl<'a> ContractsKey<'a> {
+    fn of(binding: &Binding<'a>, source: &'a str, target: Option<&'a str>) -> Option<Self> {
+        let inputs = &binding.skill.contract_inputs;
+        if inputs.vectors.len() > KEYED_VALUES || inputs.flags.len() > 64 {
+            return None;
+        }
+        let mut vectors = [None; KEYED_VALUES];
+        for (slot, expr) in vectors.iter_mut().zip(&inputs.vectors) {
+            *slot = binding
+                .vector(expr)
+                .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]);
+        }
+        let mut flags = 0;
+        for (bit, flag) in inputs.flags.iter().enumerate() {
+            if binding.flag(flag) {
+                flags |= 1 << bit;
+            }
+        }
+        Some(ContractsKey {
+            skill: binding.skill,
+            source,
+            target,
+            vectors,
+            flags,
+        })
+    }
 }
 
 /// A state's name and its facts (`None`: the state cannot be analysed).
@@ -459,6 +515,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         states: NameMap<&'a str, &'a StateDecl>,
         geometry: Option<&'g mut dyn StateGeometry>,
     ) -> Replay<'a, 's, 'g> {
+        let text = sink.file.text();
         Replay {
             sink,
             registry,
@@ -467,6 +524,9 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             requires_without_target: false,
             facts: NameMap::default(),
             recent: [None, None],
+            clean_contracts: Vec::new(),
+            oldest_clean: 0,
+            clean_untils: CleanConditions::new(text),
         }
     }
 
@@ -580,6 +640,8 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
     /// is not replayed: it reads the same skill, values, facts and guards.
     pub fn task(&mut self, task: &'a TaskDecl, repeats: &Repeats) {
         let limits = guard_limits(task);
+        // Their checks read the task's guards.
+        self.clean_untils = CleanConditions::new(self.sink.file.text());
         let mut current: Option<&'a Name> = Some(&task.from);
         let mut dead: Option<(Span, &'static str)> = None;
         let mut reported_dead = false;
@@ -651,8 +713,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             Statement::Abort(_, span) => Some((*span, "`abort` ends the task here")),
             Statement::Motion(motion) => {
                 let until = motion.until.as_ref()?;
-                self.check_until(until, true, None, limits, motion.span);
-                never_holds(until, true, None, 0)
+                self.until_never_holds(until, true, None, limits, motion.span)
                     .then_some((until.span(), "this `until` condition can never hold"))
             }
             Statement::Call(call) => {
@@ -660,8 +721,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
                 let binding = Binding { skill, call };
                 let mut never = None;
                 if let Some((until, in_call)) = binding.until() {
-                    self.check_until(until, in_call, Some(&binding), limits, call.span);
-                    if never_holds(until, in_call, Some(&binding), 0) {
+                    if self.until_never_holds(until, in_call, Some(&binding), limits, call.span) {
                         let span = if in_call {
                             until.span()
                         } else {
@@ -682,6 +742,30 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         }
     }
 
+    /// Checks an `until` condition against the guards (a threshold they block); whether it
+    /// can never hold. One written in the statement (`in_call`) as one found clean in this
+    /// task is not checked again: naming no parameter, it reads nothing but itself and the
+    /// guards.
+    fn until_never_holds(
+        &mut self,
+        until: &Condition,
+        in_call: bool,
+        binding: Option<&Binding>,
+        limits: &[GuardLimit],
+        statement: Span,
+    ) -> bool {
+        if in_call && self.clean_untils.contains(until) {
+            return false;
+        }
+        let never = never_holds(until, in_call, binding, 0);
+        match blocked_by_guard(until, in_call, binding, limits, 0) {
+            Some((reach, index)) => self.report_blocked(&reach, &limits[index], binding, statement),
+            None if in_call && !never && !names_parameter(until) => self.clean_untils.insert(until),
+            None => {}
+        }
+        never
+    }
+
     fn report_unreachable(&mut self, span: Span, cause: Span, why: &str) {
         self.sink.push(
             Problem::warning(codes::UNREACHABLE, "this statement is never reached")
@@ -691,18 +775,14 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         );
     }
 
-    fn check_until(
+    /// An `until` threshold at or above the guard `limit`, in the statement at `statement`.
+    fn report_blocked(
         &mut self,
-        until: &Condition,
-        in_call: bool,
+        reach: &Reach,
+        limit: &GuardLimit,
         binding: Option<&Binding>,
-        limits: &[GuardLimit],
         statement: Span,
     ) {
-        let Some((reach, index)) = blocked_by_guard(until, in_call, binding, limits, 0) else {
-            return;
-        };
-        let limit = &limits[index];
         let what = match reach.dimension {
             Dimension::Torque => "torque",
             _ => "force",
@@ -738,6 +818,13 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         if self.geometry.is_none() || binding.skill.decl.contracts.lines.is_empty() {
             return;
         }
+        let key = ContractsKey::of(binding, &source.text, target.map(|t| t.text.as_str()));
+        if key
+            .as_ref()
+            .is_some_and(|key| self.clean_contracts.contains(key))
+        {
+            return;
+        }
         let Some(source_facts) = self.facts(&source.text) else {
             return;
         };
@@ -758,6 +845,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         };
         // A parameter without a value fails every contract that reads it; one report says so.
         let mut reported_unresolved = false;
+        let before = self.sink.problems.len();
         let skill = binding.skill;
         for (contract, predicate) in skill.decl.contracts.items().zip(&skill.predicates) {
             if target.is_none() && contract.kind == ContractKind::Ensures {
@@ -833,6 +921,14 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
             .at(span, verdict.why);
             problem = problem.also(state_label.0, state_label.1);
             self.sink.push(problem.help(help));
+        }
+        if let Some(key) = key.filter(|_| self.sink.problems.len() == before) {
+            if self.clean_contracts.len() < REMEMBERED_CONTRACTS {
+                self.clean_contracts.push(key);
+            } else {
+                self.clean_contracts[self.oldest_clean] = key;
+                self.oldest_clean = (self.oldest_clean + 1) % REMEMBERED_CONTRACTS;
+            }
         }
     }
 }

@@ -10,6 +10,7 @@ use crate::lang::units::Dimension;
 
 use super::contracts;
 use super::names::{NameMap, NameSet};
+use super::repeats::CleanConditions;
 use super::types::{
     check_condition, check_positive, check_value, ParamInfo, Scope, Sink, Type, TYPE_NAMES,
 };
@@ -48,12 +49,19 @@ pub struct SkillInfo {
     pub decl: SkillDecl,
     /// The predicates of `decl.contracts`, in their order, resolved for evaluation.
     pub predicates: Vec<contracts::Resolved>,
+    /// What those predicates read of a call (the key of a clean replay's contracts).
+    pub contract_inputs: contracts::Inputs,
     pub file: SourceFile,
     pub stdlib: bool,
 }
 
 impl SkillInfo {
     pub fn new(decl: &SkillDecl, file: &SourceFile, stdlib: bool) -> SkillInfo {
+        let predicates: Vec<contracts::Resolved> = decl
+            .contracts
+            .items()
+            .map(|contract| contracts::Resolved::new(&contract.predicate))
+            .collect();
         SkillInfo {
             name: decl.name.text.to_string(),
             params: decl
@@ -67,11 +75,8 @@ impl SkillInfo {
                 })
                 .collect(),
             decl: decl.clone(),
-            predicates: decl
-                .contracts
-                .items()
-                .map(|contract| contracts::Resolved::new(&contract.predicate))
-                .collect(),
+            contract_inputs: contracts::Inputs::of(&predicates),
+            predicates,
             file: file.clone(),
             stdlib,
         }
@@ -266,7 +271,7 @@ pub fn check_statement(
 ) {
     match statement {
         Statement::Call(call) => {
-            check_call(sink, scope, context, call);
+            check_call(sink, scope, context, call, None);
         }
         Statement::Motion(motion) => check_motion(sink, scope, context, motion),
         Statement::Abort(..) => {}
@@ -307,12 +312,15 @@ pub fn unknown_state(name: &Name, states: &NameSet<String>) -> Problem {
         })
 }
 
-/// Checks a call; returns the called skill when it exists.
+/// Checks a call; returns the called skill when it exists. `clean_untils` (in a task, whose
+/// conditions' check reads nothing but the condition) skips an `until` written as one found
+/// clean, and remembers one found clean.
 pub fn check_call<'a>(
     sink: &mut Sink,
     scope: Scope,
     context: &StatementContext<'a>,
     call: &Call,
+    clean_untils: Option<&mut CleanConditions>,
 ) -> Option<&'a SkillInfo> {
     check_target(sink, context, &call.target);
     let Some(skill) = context.registry.get(&call.name.text) else {
@@ -411,7 +419,17 @@ pub fn check_call<'a>(
                 ..
             }) => {
                 given_until = true;
-                check_condition(sink, scope, until);
+                match clean_untils {
+                    Some(clean) if clean.contains(until) => {}
+                    Some(clean) => {
+                        let before = sink.problems.len();
+                        check_condition(sink, scope, until);
+                        if sink.problems.len() == before {
+                            clean.insert(until);
+                        }
+                    }
+                    None => check_condition(sink, scope, until),
+                }
             }
             _ => sink.push(
                 Problem::error(
