@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, Report, SourceFile};
 use crate::lang::parse;
+use crate::lang::small_string::SmallString;
 
 pub use facts::{
     ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry,
@@ -490,10 +491,18 @@ fn check_task<'p>(
     // Per statement: whether its check found no problem.
     let mut clean: Vec<bool> = Vec::new();
     let mut clean_untils = CleanConditions::new(sink.file.text());
-    let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
-        if let Some(target) = statement.target() {
-            used.insert(&target.text);
+    // The latest two targets marked: a task's cycle goes back and forth between a few states,
+    // which are marked used once, without a hash of their name per statement.
+    let mut marked: [Option<&'p SmallString>; 2] = [None, None];
+    let mut mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
+        let Some(target) = statement.target() else {
+            return;
+        };
+        if marked.iter().flatten().any(|name| **name == target.text) {
+            return;
         }
+        used.insert(&target.text);
+        marked = [Some(&target.text), marked[0]];
     };
     for item in task.body.items() {
         match item {

@@ -46,6 +46,10 @@ pub const STDLIB_SOURCES: &[(&str, &str)] = &[
 pub struct SkillInfo {
     pub name: String,
     pub params: Vec<ParamInfo>,
+    /// The position in `params` of the parameter `until` (the call's `until` condition).
+    pub until: Option<usize>,
+    /// The positions in `params` of the parameters a call must give: no default, no flag.
+    pub required: Vec<usize>,
     pub decl: SkillDecl,
     /// The predicates of `decl.contracts`, in their order, resolved for evaluation.
     pub predicates: Vec<contracts::Resolved>,
@@ -62,18 +66,25 @@ impl SkillInfo {
             .items()
             .map(|contract| contracts::Resolved::new(&contract.predicate))
             .collect();
+        let params: Vec<ParamInfo> = decl
+            .params
+            .iter()
+            .map(|param| ParamInfo {
+                name: param.name.text.to_string(),
+                ty: Type::from_name(&param.ty.text),
+                default: param.default.clone(),
+                span: param.span,
+            })
+            .collect();
         SkillInfo {
             name: decl.name.text.to_string(),
-            params: decl
-                .params
-                .iter()
-                .map(|param| ParamInfo {
-                    name: param.name.text.to_string(),
-                    ty: Type::from_name(&param.ty.text),
-                    default: param.default.clone(),
-                    span: param.span,
+            until: params.iter().position(|param| param.name == "until"),
+            required: (0..params.len())
+                .filter(|&position| {
+                    params[position].default.is_none() && params[position].ty != Some(Type::Flag)
                 })
                 .collect(),
+            params,
             decl: decl.clone(),
             contract_inputs: contracts::Inputs::of(&predicates),
             predicates,
@@ -413,7 +424,7 @@ pub fn check_call<'a>(
     }
     let mut given_until = false;
     if let Some(until) = &call.until {
-        match skill.param("until") {
+        match skill.until.map(|position| &skill.params[position]) {
             Some(ParamInfo {
                 ty: Some(Type::Condition),
                 ..
@@ -444,11 +455,8 @@ pub fn check_call<'a>(
             ),
         }
     }
-    for (position, param) in skill.params.iter().enumerate() {
-        let required = param.default.is_none() && param.ty != Some(Type::Flag);
-        if !required {
-            continue;
-        }
+    for &position in &skill.required {
+        let param = &skill.params[position];
         let given = given.contains(position)
             || given_flag == Some(param.name.as_str())
             || (given_until && param.name == "until");
