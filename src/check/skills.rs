@@ -1,6 +1,7 @@
 //! Skills: the embedded stdlib, the registry of callable skills, and the checks of skill
 //! declarations, calls, motions and statements (names, arity, types, units).
 
+use std::cell::Cell;
 use std::sync::OnceLock;
 
 use crate::lang::ast::*;
@@ -144,23 +145,52 @@ pub fn stdlib() -> &'static Stdlib {
 
 /// The skills a program can call, by name.
 pub struct Registry<'a> {
-    by_name: NameMap<&'a str, &'a SkillInfo>,
+    /// Each name's position in `names` and `skills`.
+    by_name: NameMap<&'a str, usize>,
     names: Vec<&'a str>,
+    /// The skills of `names`, in its order.
+    skills: Vec<&'a SkillInfo>,
+    /// The latest two skills found (their positions in `skills`), newest first: a task's calls
+    /// take turns among a few skills, found here by a compare of their names instead of a hash.
+    recent: Cell<[Option<usize>; 2]>,
 }
 
 impl<'a> Registry<'a> {
     pub fn new(skills: impl Iterator<Item = &'a SkillInfo>) -> Registry<'a> {
         let mut by_name = NameMap::default();
         let mut names = Vec::new();
+        let mut found = Vec::new();
         for skill in skills {
-            if by_name.insert(skill.name.as_str(), skill).is_none() {
-                names.push(skill.name.as_str());
+            match by_name.get(skill.name.as_str()) {
+                // A later skill of the same name is the one called.
+                Some(&position) => found[position] = skill,
+                None => {
+                    by_name.insert(skill.name.as_str(), names.len());
+                    names.push(skill.name.as_str());
+                    found.push(skill);
+                }
             }
         }
-        Registry { by_name, names }
+        Registry {
+            skills: found,
+            by_name,
+            names,
+            recent: Cell::new([None, None]),
+        }
     }
     pub fn get(&self, name: &str) -> Option<&'a SkillInfo> {
-        self.by_name.get(name).copied()
+        let recent = self.recent.get();
+        let named = |position: Option<usize>| position.filter(|&p| self.names[p] == name);
+        if let Some(position) = named(recent[0]) {
+            return Some(self.skills[position]);
+        }
+        if let Some(position) = named(recent[1]) {
+            self.recent.set([recent[1], recent[0]]);
+            return Some(self.skills[position]);
+        }
+        let position = *self.by_name.get(name)?;
+        self.recent.set([Some(position), recent[0]]);
+        Some(self.skills[position])
     }
 }
 
