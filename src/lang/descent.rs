@@ -41,6 +41,17 @@ const POWERS_OF_TEN: [f64; 16] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
 ];
 
+/// 10^0 … 10^15 as integers, to shift a mantissa past a fraction's digits.
+const WHOLE_POWERS_OF_TEN: [u64; 16] = {
+    let mut powers = [1; 16];
+    let mut index = 1;
+    while index < 16 {
+        powers[index] = powers[index - 1] * 10;
+        index += 1;
+    }
+    powers
+};
+
 /// `wc = _{ ASCII_ALPHANUMERIC | "_" }` by byte: one load where every name's bytes are read.
 const WORD_BYTES: [bool; 256] = {
     let mut table = [false; 256];
@@ -410,8 +421,9 @@ impl<'t> Descent<'t> {
                 self.pos = before_fraction;
             } else {
                 fraction = count;
+                // Beyond 15 digits the mantissa is not used (`long_number` reads the text).
                 mantissa = mantissa
-                    .wrapping_mul(10u64.wrapping_pow(count as u32))
+                    .wrapping_mul(WHOLE_POWERS_OF_TEN[count.min(15)])
                     .wrapping_add(value);
             }
         }
@@ -484,48 +496,52 @@ impl<'t> Descent<'t> {
         }
     }
 
-    /// `unit`: the grammar's ordered alternatives, then `!wc`.
+    /// `unit`: the grammar's ordered alternatives, then `!wc`; the bytes that pick the
+    /// alternative give the unit (as [`Unit::from_symbol`] reads its symbol).
     fn unit(&mut self) -> Option<Unit> {
         let rest = &self.bytes[self.pos..];
-        let length = match rest.first() {
+        let (length, unit) = match rest.first() {
             Some(b'N') => {
                 if rest[1..].starts_with(b"*m") {
-                    3
+                    (3, Unit::NewtonMetre)
                 } else if rest[1..].starts_with("·m".as_bytes()) {
-                    1 + "·m".len()
+                    (1 + "·m".len(), Unit::NewtonMetre)
                 } else if rest[1..].starts_with(b"m") {
-                    2
+                    (2, Unit::NewtonMetre)
                 } else {
-                    1
+                    (1, Unit::Newton)
                 }
             }
             Some(b'm') => {
                 if rest[1..].starts_with(b"m/s") {
-                    4
-                } else if rest[1..].starts_with(b"m") || rest[1..].starts_with(b"s") {
-                    2
+                    (4, Unit::MillimetrePerSecond)
+                } else if rest[1..].starts_with(b"m") {
+                    (2, Unit::Millimetre)
+                } else if rest[1..].starts_with(b"s") {
+                    (2, Unit::Millisecond)
                 } else if rest[1..].starts_with(b"/s") {
-                    3
+                    (3, Unit::MetrePerSecond)
                 } else {
-                    1
+                    (1, Unit::Metre)
                 }
             }
             _ if rest.starts_with(b"deg") || rest.starts_with(b"rad") => {
-                if rest[3..].starts_with(b"/s") {
-                    5
-                } else {
-                    3
+                let degrees = rest[0] == b'd';
+                match (rest[3..].starts_with(b"/s"), degrees) {
+                    (true, true) => (5, Unit::DegreePerSecond),
+                    (true, false) => (5, Unit::RadianPerSecond),
+                    (false, true) => (3, Unit::Degree),
+                    (false, false) => (3, Unit::Radian),
                 }
             }
-            Some(b's') => 1,
+            Some(b's') => (1, Unit::Second),
             _ => return self.fail(),
         };
         if rest.get(length).copied().is_some_and(is_wc) {
             return self.fail();
         }
-        let unit = Unit::from_symbol(&self.text[self.pos..self.pos + length]);
         self.pos += length;
-        unit.or_else(|| self.fail())
+        Some(unit)
     }
 
     /// `string = ${ "\"" ~ string_raw ~ "\"" }`, unescaped.
@@ -1542,8 +1558,8 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn number_of(text: &str) -> f64 {
-        let mut parser = Descent {
+    fn descent(text: &str) -> Descent<'_> {
+        Descent {
             text,
             bytes: text.as_bytes(),
             pos: 0,
@@ -1551,10 +1567,32 @@ mod tests {
             problems: Vec::new(),
             depth: 0,
             too_deep: false,
-        };
+        }
+    }
+
+    fn number_of(text: &str) -> f64 {
+        let mut parser = descent(text);
         let value = parser.number().unwrap();
         assert_eq!(parser.pos, text.len(), "{text}");
         value
+    }
+
+    #[test]
+    fn units_are_the_ones_their_symbols_name() {
+        for symbol in [
+            "N", "N*m", "N·m", "Nm", "mm", "m", "deg", "rad", "s", "ms", "mm/s", "m/s", "deg/s",
+            "rad/s",
+        ] {
+            for after in ["", " ", ")"] {
+                let text = format!("{symbol}{after}");
+                let mut parser = descent(&text);
+                assert_eq!(parser.unit(), Unit::from_symbol(symbol), "{text}");
+                assert_eq!(parser.pos, symbol.len(), "{text}");
+            }
+        }
+        for text in ["kg", "Nx", "mms", "sec", "degs", "x"] {
+            assert_eq!(descent(text).unit(), None, "{text}");
+        }
     }
 
     #[test]
