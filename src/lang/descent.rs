@@ -407,11 +407,26 @@ impl<'t> Descent<'t> {
         if negative {
             self.pos += 1;
         }
-        let (whole, mut mantissa) = self.digits();
+        let (whole, mantissa) = self.digits();
         if whole == 0 {
             self.pos = start;
             return self.fail();
         }
+        match self.peek() {
+            Some(b'.' | b'e' | b'E') => Some(self.fraction_and_exponent(start, whole, mantissa)),
+            // An integer of at most 15 digits converts exactly.
+            _ if whole <= 15 => {
+                let value = mantissa as i64 as f64;
+                Some(if negative { -value } else { value })
+            }
+            _ => Some(self.long_number(start)),
+        }
+    }
+
+    /// The rest of [`Descent::number`] from the whole digits, when a `.` or an exponent may
+    /// follow them (out of the integers' way).
+    fn fraction_and_exponent(&mut self, start: usize, whole: usize, mut mantissa: u64) -> f64 {
+        let negative = self.bytes[start] == b'-';
         let mut fraction = 0;
         let before_fraction = self.pos;
         if self.peek() == Some(b'.') {
@@ -445,9 +460,9 @@ impl<'t> Descent<'t> {
             // division gives the correctly rounded value, as `str::parse` does. (Below 2^63 the
             // mantissa converts as a signed integer, in one instruction.)
             let value = mantissa as i64 as f64 / POWERS_OF_TEN[fraction];
-            return Some(if negative { -value } else { value });
+            return if negative { -value } else { value };
         }
-        Some(self.long_number(start))
+        self.long_number(start)
     }
 
     /// The value of the number from `start` to here that [`Descent::number`] cannot convert
@@ -943,7 +958,7 @@ impl<'t> Descent<'t> {
 
     /// `predicate = { pred_and ~ (kw_or ~ pred_and)* }`.
     fn predicate(&mut self) -> Option<Predicate> {
-        self.logic(true)
+        self.logic::<_, true>()
     }
 
     /// `kw_not*`: the start of each `not`, with the limit on their number.
@@ -1400,17 +1415,25 @@ impl<'t> Descent<'t> {
 
     /// `condition = { cond_and ~ (kw_or ~ cond_and)* }`.
     fn condition(&mut self) -> Option<Condition> {
-        self.logic(true)
+        self.logic::<_, true>()
     }
 
-    /// `OPERAND ~ (kw_or ~ OPERAND)*` (`or` true: `condition`, `predicate`) or
+    /// `OPERAND ~ (kw_or ~ OPERAND)*` (`OR`: `condition`, `predicate`) or
     /// `OPERAND ~ (kw_and ~ OPERAND)*` (`cond_and`, `pred_and`); one operand stands alone.
-    fn logic<L: Logic>(&mut self, or: bool) -> Option<L> {
+    /// (`OR` is a constant, so that the keyword's compare is one of known length.)
+    fn logic<L: Logic, const OR: bool>(&mut self) -> Option<L> {
+        let or = OR;
         let start = self.pos;
-        let operand = |p: &mut Self| if or { p.logic(false) } else { p.logic_not() };
+        let operand = |p: &mut Self| {
+            if OR {
+                p.logic::<L, false>()
+            } else {
+                p.logic_not()
+            }
+        };
         let first = operand(self)?;
         self.ws();
-        let keyword = if or { "or" } else { "and" };
+        let keyword = if OR { "or" } else { "and" };
         // Most conditions have one operand: the repetition's first attempt would fail here.
         if !self.is_keyword(keyword) {
             self.failed_here();
@@ -1456,7 +1479,7 @@ impl<'t> Descent<'t> {
     fn parenthesized<L: Logic>(&mut self) -> Option<L> {
         self.open(b'(')?;
         self.ws();
-        let inner = self.logic(true)?;
+        let inner = self.logic::<_, true>()?;
         self.ws();
         self.close(b')')?;
         Some(inner)
