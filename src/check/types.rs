@@ -238,6 +238,15 @@ pub fn check_value(
         }
         return true;
     }
+    report_wrong_literal(sink, expr, expected, role);
+    false
+}
+
+/// A literal of another type or unit than `expected`; out of line, so that the check of a
+/// right one (nearly every value) is short.
+#[cold]
+#[inline(never)]
+fn report_wrong_literal(sink: &mut Sink, expr: &Expr, expected: Type, role: &dyn Display) {
     // A vector where a vector is expected, or a quantity where a quantity is: the unit is wrong.
     let both_vectors = matches!(expr, Expr::Vector(_))
         && matches!(
@@ -270,7 +279,6 @@ pub fn check_value(
             .at(expr.span(), label)
             .help(unit_help(expected)),
     );
-    false
 }
 
 fn check_ref(
