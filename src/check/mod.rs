@@ -34,7 +34,7 @@ use repeats::{CleanConditions, Repeats};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
-    Registry, StatementContext,
+    Registry, StateNames, StatementContext,
 };
 use types::{check_condition, check_value, Scope, Sink, Type};
 
@@ -207,7 +207,7 @@ pub fn check_parsed(
         state_order.push(state);
         check_state(&mut sink, state);
     }
-    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names = StateNames::new(states.keys().map(|name| name.to_string()).collect());
 
     // Skills: the stdlib's and the program's.
     let mut own: Vec<SkillInfo> = Vec::new();
@@ -255,7 +255,7 @@ pub fn check_parsed(
                 .help("give each task its own name"),
             );
         }
-        if state_names.contains(task.from.text.as_str()) {
+        if state_names.contains(&task.from.text) {
             used.insert(&task.from.text);
         } else {
             sink.push(unknown_state(&task.from, &state_names));
@@ -306,7 +306,7 @@ pub fn check_task_against(
         .states()
         .map(|state| (state.name.text.as_str(), state))
         .collect();
-    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names = StateNames::new(states.keys().map(|name| name.to_string()).collect());
     let own: Vec<SkillInfo> = program
         .skills()
         .map(|decl| SkillInfo::new(decl, program_file, false))
@@ -316,7 +316,7 @@ pub fn check_task_against(
         registry: &registry,
         states: Some(&state_names),
     };
-    if !state_names.contains(task.from.text.as_str()) {
+    if !state_names.contains(&task.from.text) {
         sink.push(unknown_state(&task.from, &state_names));
     }
     let repeats = Repeats::of_task(task, file.text());

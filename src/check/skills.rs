@@ -1,12 +1,13 @@
 //! Skills: the embedded stdlib, the registry of callable skills, and the checks of skill
 //! declarations, calls, motions and statements (names, arity, types, units).
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::sync::OnceLock;
 
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, SourceFile};
 use crate::lang::parse;
+use crate::lang::small_string::SmallString;
 use crate::lang::units::Dimension;
 
 use super::contracts;
@@ -227,7 +228,39 @@ impl ParamSet {
 pub struct StatementContext<'a> {
     pub registry: &'a Registry<'a>,
     /// The program's state names (`None` in a skill body, where `-> state` is not allowed).
-    pub states: Option<&'a NameSet<String>>,
+    pub states: Option<&'a StateNames>,
+}
+
+/// The program's state names, and the latest two found: a task's statements go back and forth
+/// between a few states, found again by a compare of their names instead of a hash.
+pub struct StateNames {
+    names: NameSet<String>,
+    recent: RefCell<[Option<SmallString>; 2]>,
+}
+
+impl StateNames {
+    pub fn new(names: NameSet<String>) -> StateNames {
+        StateNames {
+            names,
+            recent: RefCell::new([None, None]),
+        }
+    }
+
+    pub fn contains(&self, name: &SmallString) -> bool {
+        let mut recent = self.recent.borrow_mut();
+        if recent.iter().flatten().any(|known| known == name) {
+            return true;
+        }
+        let known = self.names.contains(name.as_str());
+        if known {
+            *recent = [Some(name.clone()), recent[0].take()];
+        }
+        known
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &str> {
+        self.names.iter().map(String::as_str)
+    }
 }
 
 /// Checks a skill declaration: parameters, defaults, contracts and body.
@@ -327,13 +360,13 @@ fn check_target(sink: &mut Sink, context: &StatementContext, target: &Option<Nam
                 .at(target.span, "`-> state` belongs in a task")
                 .help("states are the program's; remove `-> state` here and write it on the call in the task"),
         ),
-        Some(states) if !states.contains(target.text.as_str()) => sink.push(unknown_state(target, states)),
+        Some(states) if !states.contains(&target.text) => sink.push(unknown_state(target, states)),
         Some(_) => {}
     }
 }
 
-pub fn unknown_state(name: &Name, states: &NameSet<String>) -> Problem {
-    let mut names: Vec<&str> = states.iter().map(String::as_str).collect();
+pub fn unknown_state(name: &Name, states: &StateNames) -> Problem {
+    let mut names: Vec<&str> = states.iter().collect();
     names.sort_unstable();
     Problem::error(codes::NAME, format!("unknown state `{}`", name.text))
         .at(name.span, "no state of this name")
