@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, Report, SourceFile};
 use crate::lang::parse;
+use crate::lang::small_string::SmallString;
 
 pub use facts::{
     ContactFact, ContactKind, DofIndices, FactTable, GeometryFailure, StateFacts, StateGeometry,
@@ -29,11 +30,11 @@ pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, Scene
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
 use names::{NameMap, NameSet};
-use repeats::Repeats;
+use repeats::{CleanConditions, Repeats};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
-    Registry, StatementContext,
+    Registry, StateNames, StatementContext,
 };
 use types::{check_condition, check_value, Scope, Sink, Type};
 
@@ -206,7 +207,7 @@ pub fn check_parsed(
         state_order.push(state);
         check_state(&mut sink, state);
     }
-    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names = StateNames::new(states.keys().map(|name| name.to_string()).collect());
 
     // Skills: the stdlib's and the program's.
     let mut own: Vec<SkillInfo> = Vec::new();
@@ -254,7 +255,7 @@ pub fn check_parsed(
                 .help("give each task its own name"),
             );
         }
-        if state_names.contains(task.from.text.as_str()) {
+        if state_names.contains(&task.from.text) {
             used.insert(&task.from.text);
         } else {
             sink.push(unknown_state(&task.from, &state_names));
@@ -305,7 +306,7 @@ pub fn check_task_against(
         .states()
         .map(|state| (state.name.text.as_str(), state))
         .collect();
-    let state_names: NameSet<String> = states.keys().map(|name| name.to_string()).collect();
+    let state_names = StateNames::new(states.keys().map(|name| name.to_string()).collect());
     let own: Vec<SkillInfo> = program
         .skills()
         .map(|decl| SkillInfo::new(decl, program_file, false))
@@ -315,7 +316,7 @@ pub fn check_task_against(
         registry: &registry,
         states: Some(&state_names),
     };
-    if !state_names.contains(task.from.text.as_str()) {
+    if !state_names.contains(&task.from.text) {
         sink.push(unknown_state(&task.from, &state_names));
     }
     let repeats = Repeats::of_task(task, file.text());
@@ -489,10 +490,19 @@ fn check_task<'p>(
     let mut handlers = Vec::new();
     // Per statement: whether its check found no problem.
     let mut clean: Vec<bool> = Vec::new();
-    let mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
-        if let Some(target) = statement.target() {
-            used.insert(&target.text);
+    let mut clean_untils = CleanConditions::new(sink.file.text());
+    // The latest two targets marked: a task's cycle goes back and forth between a few states,
+    // which are marked used once, without a hash of their name per statement.
+    let mut marked: [Option<&'p SmallString>; 2] = [None, None];
+    let mut mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
+        let Some(target) = statement.target() else {
+            return;
+        };
+        if marked.iter().flatten().any(|name| **name == target.text) {
+            return;
         }
+        used.insert(&target.text);
+        marked = [Some(&target.text), marked[0]];
     };
     for item in task.body.items() {
         match item {
@@ -521,7 +531,7 @@ fn check_task<'p>(
                 let before = sink.problems.len();
                 match statement {
                     Statement::Call(call) => {
-                        check_call(sink, Scope::Task, context, call);
+                        check_call(sink, Scope::Task, context, call, Some(&mut clean_untils));
                     }
                     Statement::Motion(motion) => check_motion(sink, Scope::Task, context, motion),
                     Statement::Abort(..) => {}

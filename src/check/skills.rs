@@ -1,15 +1,18 @@
 //! Skills: the embedded stdlib, the registry of callable skills, and the checks of skill
 //! declarations, calls, motions and statements (names, arity, types, units).
 
+use std::cell::{Cell, RefCell};
 use std::sync::OnceLock;
 
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem, SourceFile};
 use crate::lang::parse;
+use crate::lang::small_string::SmallString;
 use crate::lang::units::Dimension;
 
 use super::contracts;
 use super::names::{NameMap, NameSet};
+use super::repeats::CleanConditions;
 use super::types::{
     check_condition, check_positive, check_value, ParamInfo, Scope, Sink, Type, TYPE_NAMES,
 };
@@ -45,33 +48,48 @@ pub const STDLIB_SOURCES: &[(&str, &str)] = &[
 pub struct SkillInfo {
     pub name: String,
     pub params: Vec<ParamInfo>,
+    /// The position in `params` of the parameter `until` (the call's `until` condition).
+    pub until: Option<usize>,
+    /// The positions in `params` of the parameters a call must give: no default, no flag.
+    pub required: Vec<usize>,
     pub decl: SkillDecl,
     /// The predicates of `decl.contracts`, in their order, resolved for evaluation.
     pub predicates: Vec<contracts::Resolved>,
+    /// What those predicates read of a call (the key of a clean replay's contracts).
+    pub contract_inputs: contracts::Inputs,
     pub file: SourceFile,
     pub stdlib: bool,
 }
 
 impl SkillInfo {
     pub fn new(decl: &SkillDecl, file: &SourceFile, stdlib: bool) -> SkillInfo {
+        let predicates: Vec<contracts::Resolved> = decl
+            .contracts
+            .items()
+            .map(|contract| contracts::Resolved::new(&contract.predicate))
+            .collect();
+        let params: Vec<ParamInfo> = decl
+            .params
+            .iter()
+            .map(|param| ParamInfo {
+                name: param.name.text.to_string(),
+                ty: Type::from_name(&param.ty.text),
+                default: param.default.clone(),
+                span: param.span,
+            })
+            .collect();
         SkillInfo {
             name: decl.name.text.to_string(),
-            params: decl
-                .params
-                .iter()
-                .map(|param| ParamInfo {
-                    name: param.name.text.to_string(),
-                    ty: Type::from_name(&param.ty.text),
-                    default: param.default.clone(),
-                    span: param.span,
+            until: params.iter().position(|param| param.name == "until"),
+            required: (0..params.len())
+                .filter(|&position| {
+                    params[position].default.is_none() && params[position].ty != Some(Type::Flag)
                 })
                 .collect(),
+            params,
             decl: decl.clone(),
-            predicates: decl
-                .contracts
-                .items()
-                .map(|contract| contracts::Resolved::new(&contract.predicate))
-                .collect(),
+            contract_inputs: contracts::Inputs::of(&predicates),
+            predicates,
             file: file.clone(),
             stdlib,
         }
@@ -128,23 +146,52 @@ pub fn stdlib() -> &'static Stdlib {
 
 /// The skills a program can call, by name.
 pub struct Registry<'a> {
-    by_name: NameMap<&'a str, &'a SkillInfo>,
+    /// Each name's position in `names` and `skills`.
+    by_name: NameMap<&'a str, usize>,
     names: Vec<&'a str>,
+    /// The skills of `names`, in its order.
+    skills: Vec<&'a SkillInfo>,
+    /// The latest two skills found (their positions in `skills`), newest first: a task's calls
+    /// take turns among a few skills, found here by a compare of their names instead of a hash.
+    recent: Cell<[Option<usize>; 2]>,
 }
 
 impl<'a> Registry<'a> {
     pub fn new(skills: impl Iterator<Item = &'a SkillInfo>) -> Registry<'a> {
         let mut by_name = NameMap::default();
         let mut names = Vec::new();
+        let mut found = Vec::new();
         for skill in skills {
-            if by_name.insert(skill.name.as_str(), skill).is_none() {
-                names.push(skill.name.as_str());
+            match by_name.get(skill.name.as_str()) {
+                // A later skill of the same name is the one called.
+                Some(&position) => found[position] = skill,
+                None => {
+                    by_name.insert(skill.name.as_str(), names.len());
+                    names.push(skill.name.as_str());
+                    found.push(skill);
+                }
             }
         }
-        Registry { by_name, names }
+        Registry {
+            skills: found,
+            by_name,
+            names,
+            recent: Cell::new([None, None]),
+        }
     }
     pub fn get(&self, name: &str) -> Option<&'a SkillInfo> {
-        self.by_name.get(name).copied()
+        let recent = self.recent.get();
+        let named = |position: Option<usize>| position.filter(|&p| self.names[p] == name);
+        if let Some(position) = named(recent[0]) {
+            return Some(self.skills[position]);
+        }
+        if let Some(position) = named(recent[1]) {
+            self.recent.set([recent[1], recent[0]]);
+            return Some(self.skills[position]);
+        }
+        let position = *self.by_name.get(name)?;
+        self.recent.set([Some(position), recent[0]]);
+        Some(self.skills[position])
     }
 }
 
@@ -181,7 +228,39 @@ impl ParamSet {
 pub struct StatementContext<'a> {
     pub registry: &'a Registry<'a>,
     /// The program's state names (`None` in a skill body, where `-> state` is not allowed).
-    pub states: Option<&'a NameSet<String>>,
+    pub states: Option<&'a StateNames>,
+}
+
+/// The program's state names, and the latest two found: a task's statements go back and forth
+/// between a few states, found again by a compare of their names instead of a hash.
+pub struct StateNames {
+    names: NameSet<String>,
+    recent: RefCell<[Option<SmallString>; 2]>,
+}
+
+impl StateNames {
+    pub fn new(names: NameSet<String>) -> StateNames {
+        StateNames {
+            names,
+            recent: RefCell::new([None, None]),
+        }
+    }
+
+    pub fn contains(&self, name: &SmallString) -> bool {
+        let mut recent = self.recent.borrow_mut();
+        if recent.iter().flatten().any(|known| known == name) {
+            return true;
+        }
+        let known = self.names.contains(name.as_str());
+        if known {
+            *recent = [Some(name.clone()), recent[0].take()];
+        }
+        known
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &str> {
+        self.names.iter().map(String::as_str)
+    }
 }
 
 /// Checks a skill declaration: parameters, defaults, contracts and body.
@@ -266,7 +345,7 @@ pub fn check_statement(
 ) {
     match statement {
         Statement::Call(call) => {
-            check_call(sink, scope, context, call);
+            check_call(sink, scope, context, call, None);
         }
         Statement::Motion(motion) => check_motion(sink, scope, context, motion),
         Statement::Abort(..) => {}
@@ -281,13 +360,13 @@ fn check_target(sink: &mut Sink, context: &StatementContext, target: &Option<Nam
                 .at(target.span, "`-> state` belongs in a task")
                 .help("states are the program's; remove `-> state` here and write it on the call in the task"),
         ),
-        Some(states) if !states.contains(target.text.as_str()) => sink.push(unknown_state(target, states)),
+        Some(states) if !states.contains(&target.text) => sink.push(unknown_state(target, states)),
         Some(_) => {}
     }
 }
 
-pub fn unknown_state(name: &Name, states: &NameSet<String>) -> Problem {
-    let mut names: Vec<&str> = states.iter().map(String::as_str).collect();
+pub fn unknown_state(name: &Name, states: &StateNames) -> Problem {
+    let mut names: Vec<&str> = states.iter().collect();
     names.sort_unstable();
     Problem::error(codes::NAME, format!("unknown state `{}`", name.text))
         .at(name.span, "no state of this name")
@@ -307,12 +386,15 @@ pub fn unknown_state(name: &Name, states: &NameSet<String>) -> Problem {
         })
 }
 
-/// Checks a call; returns the called skill when it exists.
+/// Checks a call; returns the called skill when it exists. `clean_untils` (in a task, whose
+/// conditions' check reads nothing but the condition) skips an `until` written as one found
+/// clean, and remembers one found clean.
 pub fn check_call<'a>(
     sink: &mut Sink,
     scope: Scope,
     context: &StatementContext<'a>,
     call: &Call,
+    clean_untils: Option<&mut CleanConditions>,
 ) -> Option<&'a SkillInfo> {
     check_target(sink, context, &call.target);
     let Some(skill) = context.registry.get(&call.name.text) else {
@@ -405,13 +487,23 @@ pub fn check_call<'a>(
     }
     let mut given_until = false;
     if let Some(until) = &call.until {
-        match skill.param("until") {
+        match skill.until.map(|position| &skill.params[position]) {
             Some(ParamInfo {
                 ty: Some(Type::Condition),
                 ..
             }) => {
                 given_until = true;
-                check_condition(sink, scope, until);
+                match clean_untils {
+                    Some(clean) if clean.contains(until) => {}
+                    Some(clean) => {
+                        let before = sink.problems.len();
+                        check_condition(sink, scope, until);
+                        if sink.problems.len() == before {
+                            clean.insert(until);
+                        }
+                    }
+                    None => check_condition(sink, scope, until),
+                }
             }
             _ => sink.push(
                 Problem::error(
@@ -426,11 +518,8 @@ pub fn check_call<'a>(
             ),
         }
     }
-    for (position, param) in skill.params.iter().enumerate() {
-        let required = param.default.is_none() && param.ty != Some(Type::Flag);
-        if !required {
-            continue;
-        }
+    for &position in &skill.required {
+        let param = &skill.params[position];
         let given = given.contains(position)
             || given_flag == Some(param.name.as_str())
             || (given_until && param.name == "until");
