@@ -480,13 +480,17 @@ fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes(
 }
 
 #[test]
-fn the_tight_pegs_noisy_recordings_compile_to_programs_whose_depart_keeps_the_far_wall() {
+fn the_tight_pegs_noisy_recordings_compile_to_programs_that_run_with_and_without_friction() {
     // Compiled from noisy recordings, the depart's direction is a few thousandths off the far
     // wall it keeps; taken as not tangent to it, the wall went unpressed, the peg sprang off it
     // as the wrist unloaded and stayed on the rim the depart was to leave (seeds 1, 4 and 6 of
-    // BENCHMARKS.md's ten failed there).
-    for seed in ["1", "4", "6"] {
-        let dir = scratch(&format!("tight-peg-{seed}"));
+    // BENCHMARKS.md's ten failed there). And pushed down the far wall force-free across it,
+    // without friction the peg drifted into a side wall 0.25 mm away (seeds 1, 2, 4 and 9).
+    for (seed, friction) in [("1", "0.3"), ("4", "0.3"), ("6", "0.3")]
+        .into_iter()
+        .chain(["1", "2", "4", "9"].map(|seed| (seed, "0")))
+    {
+        let dir = scratch(&format!("tight-peg-{seed}-{friction}"));
         let dir_text = dir.to_str().expect("utf-8 path");
         let out = apo(&["example", "tight-square-peg", dir_text, "--seed", seed]);
         assert!(out.status.success(), "{}", text(&out.stderr));
@@ -500,14 +504,18 @@ fn the_tight_pegs_noisy_recordings_compile_to_programs_whose_depart_keeps_the_fa
             program_text,
         ]);
         assert!(out.status.success(), "seed {seed}: {}", text(&out.stderr));
-        let out = apo(&["run", program_text, "--friction", "0.3"]);
+        let out = apo(&["run", program_text, "--friction", friction]);
         let printed = text(&out.stdout) + &text(&out.stderr);
-        assert!(out.status.success(), "seed {seed}: {printed}");
+        assert!(out.status.success(), "seed {seed}, μ {friction}: {printed}");
         let outcomes: Vec<&str> = printed
             .lines()
             .filter_map(|line| line.split_whitespace().nth(2))
             .filter(|word| ["reached", "recovered", "failed"].contains(word))
             .collect();
-        assert_eq!(outcomes, vec!["reached"; 7], "seed {seed}: {printed}");
+        assert_eq!(
+            outcomes,
+            vec!["reached"; 7],
+            "seed {seed}, μ {friction}: {printed}"
+        );
     }
 }

@@ -25,6 +25,10 @@ use crate::arm::{HybridCommand, Measurement, Setpoint};
 use crate::contact;
 use crate::geom::{na, Point, Pose, Vector};
 
+/// Seconds: a part steered across its motion closes its distance to the goal at this rate (the
+/// error over this time, at most the motion's speed).
+const STEER_TIME: f64 = 0.1;
+
 /// Why a primitive sequence stopped early: a guard, an `abort`, or the timeout. An interrupt is
 /// never absorbed by recovery: it fails the statement.
 #[derive(Debug, Clone)]
@@ -521,8 +525,14 @@ impl Interpreter<'_> {
     ) -> Result<MotionEnd, ExecError> {
         let start = self.arm.measure()?;
         let dt = self.arm.period();
-        let motion = self.keeping_contacts(motion, context);
+        let (motion, steer) = self.keeping_contacts(motion, context);
         let plan = Plan::new(&motion, &start.pose);
+        // Across a kept press that no kept contact pushes along, the part is steered to the
+        // target's declared position there (the axis the plan's basis puts third).
+        let steer = steer.map(|goal| {
+            let axis = plan.command.linear_axes.column(2).into_owned();
+            (axis, axis.dot(&goal.coords))
+        });
         // A motion with nothing to do (a zero turn) is done at once.
         if !plan.has_linear && !plan.has_angular && motion.press.is_none() && motion.until.is_none()
         {
@@ -558,6 +568,11 @@ impl Interpreter<'_> {
             }
             if plan.has_angular {
                 command.angular[0] = Setpoint::Velocity(angular_speed);
+            }
+            if let Some((axis, goal)) = steer {
+                let error = goal - axis.dot(&previous.translation.vector);
+                let speed = (error / STEER_TIME).clamp(-plan.linear_speed, plan.linear_speed);
+                command.linear[2] = Setpoint::Velocity(speed);
             }
             let measurement = self.arm.command(&command)?;
             elapsed += dt;
@@ -626,35 +641,51 @@ impl Interpreter<'_> {
     }
 
     /// `motion`, with a light press into the start state's contacts when it translates along
-    /// them without pressing or turning (a `make_contact` along a surface).
-    fn keeping_contacts(&self, motion: &BoundMotion, context: &Context) -> BoundMotion {
+    /// them without pressing or turning (a `make_contact` along a surface), and where to steer
+    /// it across both the motion and the press (the target's declared position, when no kept
+    /// contact pushes that way).
+    fn keeping_contacts(
+        &self,
+        motion: &BoundMotion,
+        context: &Context,
+    ) -> (BoundMotion, Option<Point>) {
         let mut kept = motion.clone();
         let Some(Linear::Velocity { dir, .. }) = motion.linear else {
-            return kept;
+            return (kept, None);
         };
         if self.settings.keep_force <= 0.0 || motion.press.is_some() || motion.angular.is_some() {
-            return kept;
+            return (kept, None);
         }
         let Some((contacts, _)) = &context.source else {
-            return kept;
+            return (kept, None);
         };
         // Only contacts the motion keeps (tangent to it within the angle that makes two
         // contact planes one: a compiled direction measured on noisy poses is a few
         // thousandths off the wall it slides along), pressed into along their normals.
         let tangent = self.settings.plane_angle.sin();
-        let into: Vector = contacts
-            .iter()
-            .filter(|c| c.normal.dot(&dir).abs() < tangent)
-            .map(|c| -c.normal.into_inner())
-            .sum();
+        let tangent_contacts = || {
+            contacts
+                .iter()
+                .filter(move |c| c.normal.dot(&dir).abs() < tangent)
+        };
+        let into: Vector = tangent_contacts().map(|c| -c.normal.into_inner()).sum();
         let across = into - dir * dir.dot(&into);
-        if let Some(press) = across.try_normalize(1e-6) {
-            kept.press = Some((press, self.settings.keep_force));
-            // Only the press holds the part across: the preloads earlier statements left on
-            // the contacts it keeps are let go.
-            kept.compliance.across = true;
-        }
-        kept
+        let Some(press) = across.try_normalize(1e-6) else {
+            return (kept, None);
+        };
+        kept.press = Some((press, self.settings.keep_force));
+        // Where a kept contact pushes across the press too, only the press holds the part there:
+        // the preloads earlier statements left on it are let go. Where none does, nothing
+        // holds it, and force-free it drifts into a side wall a clearance away: it is steered
+        // to the target's declared position instead.
+        let third = dir.cross(&press);
+        kept.compliance.across = tangent_contacts().any(|c| c.normal.dot(&third).abs() > tangent);
+        let goal = context
+            .target
+            .as_ref()
+            .filter(|target| target.touching && !kept.compliance.across)
+            .map(|target| Point::from(target.pose.translation.vector));
+        (kept, goal)
     }
 
     /// The contacts at `pose` (contact detection only: no correction, no indices).
