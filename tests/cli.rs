@@ -436,8 +436,15 @@ fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes(
     // The t-slot at 360 Hz with 0.05 mm / 0.025° of noise, its tolerance estimated (0.18 mm):
     // the slot state's indices, cached at the frame that first showed its relation and computed
     // at the unrounded pose, differed from `apo check`'s at the declared pose, and the repair
-    // merged the state away (three statements instead of four).
-    let dir = scratch("dense-t-slot");
+    // merged the state away (three statements instead of four): seed 1. In seed 4 the slot
+    // state lost the hysteresis to flickers that had only lost some of its contacts.
+    for seed in ["1", "4"] {
+        dense_t_slot_compiles_without_a_repair(seed);
+    }
+}
+
+fn dense_t_slot_compiles_without_a_repair(seed: &str) {
+    let dir = scratch(&format!("dense-t-slot-{seed}"));
     let dir_text = dir.to_str().expect("utf-8 path");
     let out = apo(&[
         "example",
@@ -446,7 +453,7 @@ fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes(
         "--noise",
         "0.05,0.025",
         "--seed",
-        "1",
+        seed,
         "--frames",
         "1945",
     ]);
@@ -467,16 +474,16 @@ fn a_dense_stream_compiles_to_states_that_check_at_the_poses_the_program_writes(
         program.to_str().expect("utf-8"),
     ]);
     let printed = text(&out.stdout) + &text(&out.stderr);
-    assert!(out.status.success(), "{printed}");
-    assert!(printed.contains("estimated"), "{printed}");
-    assert!(!printed.contains("repair"), "{printed}");
+    assert!(out.status.success(), "seed {seed}: {printed}");
+    assert!(printed.contains("estimated"), "seed {seed}: {printed}");
+    assert!(!printed.contains("repair"), "seed {seed}: {printed}");
     let skills: Vec<&str> = ["make_contact", "slide", "move_precise", "make_contact"].to_vec();
     let found: Vec<&str> = printed
         .lines()
         .filter_map(|line| line.trim_start().strip_prefix("frame"))
         .filter_map(|rest| rest.split_whitespace().nth(1))
         .collect();
-    assert_eq!(found, skills, "{printed}");
+    assert_eq!(found, skills, "seed {seed}: {printed}");
 }
 
 #[test]

@@ -7,7 +7,8 @@
 //!    relation changes and is cached per pair of relations.
 //! 3. Persistence: a segment is a state only if some stretch of its member runs holds more of
 //!    its own frames (those of its member runs, not flickers merged into it) than of other
-//!    relations' by the persistence. That is hysteresis: a relation that only alternates with
+//!    relations' by the persistence (a flicker that only lost some of the state's contacts
+//!    counts neither way). That is hysteresis: a relation that only alternates with
 //!    its neighbour's, as a pose dwelling at a boundary does under noise, does not become a
 //!    state however long it dwells, and a new state must win the persistence's worth of frames
 //!    over the old. Without frame times only frames that moved from the last counted one are
@@ -297,15 +298,30 @@ impl Segment {
         let mut previous: Option<usize> = None;
         for &m in &self.members {
             let run = &runs[m];
-            let gap = previous
-                .filter(|&last| last + 1 < run.first)
-                .map_or(0, |last| persistence.length(last + 1, run.first - 1));
+            // A flicker that only lost some of the state's contacts (noise lifting one past
+            // the tolerance) is no evidence against it.
+            let gap: usize = previous
+                .map_or(0..0, |p| p + 1..m)
+                .filter(|&r| !lost_contacts_only(&runs[r], run))
+                .map(|r| persistence.length(runs[r].first, runs[r].last))
+                .sum();
             here = here.saturating_sub(gap) + persistence.length(run.first, run.last);
             best = best.max(here);
-            previous = Some(run.last);
+            previous = Some(m);
         }
         best >= threshold
     }
+}
+
+/// Whether `flicker`'s contacts are some of `state`'s (by feature pair).
+fn lost_contacts_only(flicker: &Run, state: &Run) -> bool {
+    let own = &state.first_analysis.contacts.contacts;
+    flicker
+        .first_analysis
+        .contacts
+        .contacts
+        .iter()
+        .all(|c| own.iter().any(|o| o.pair() == c.pair()))
 }
 
 fn configuration(analysis: &FrameAnalysis) -> Configuration<'_> {
