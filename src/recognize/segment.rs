@@ -501,3 +501,93 @@ pub(crate) fn representative(runs: &[Run], segment: &Segment) -> (Option<usize>,
         .min_by_key(|&(_, f)| f.abs_diff(middle))
         .unwrap_or((None, segment.first))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{Contact, ContactSet};
+    use crate::dof::{DofIndices, Triple};
+    use crate::geom::{na, Point, Pose, Vector};
+
+    /// A frame whose contacts are held vertices `vertices` on environment face 0.
+    fn analysis(vertices: &[usize]) -> FrameAnalysis {
+        let contacts = vertices
+            .iter()
+            .map(|&v| Contact {
+                kind: ContactKind::VF,
+                held_feature: Feature::Vertex(v),
+                env_feature: Feature::Face(0),
+                point: Point::new(v as f64, 0.0, 0.0),
+                normal: na::Unit::new_normalize(Vector::z()),
+                gap: 0.0,
+                group: None,
+            })
+            .collect();
+        let free = Triple {
+            maintaining: 3,
+            detaching: 0,
+            constraining: 0,
+        };
+        FrameAnalysis {
+            observed: Pose::identity(),
+            corrected: Pose::identity(),
+            contacts: ContactSet {
+                contacts,
+                groups: Vec::new(),
+            },
+            dropped: Vec::new(),
+            indices: DofIndices {
+                translation: free,
+                rotation: free,
+                restricted: [0, 0],
+                singular: [0, 0],
+            },
+        }
+    }
+
+    /// Ten-frame runs: the state's relation (vertices 0, 1, 2) alternating with `flicker`.
+    fn alternating(flicker: &[usize]) -> Vec<Run> {
+        (0..5)
+            .map(|k| {
+                let vertices: &[usize] = if k % 2 == 0 { &[0, 1, 2] } else { flicker };
+                Run {
+                    relation: k % 2,
+                    first: 10 * k,
+                    last: 10 * k + 9,
+                    first_analysis: analysis(vertices),
+                    last_analysis: analysis(vertices),
+                    explained_by: None,
+                    dropped: Vec::new(),
+                }
+            })
+            .collect()
+    }
+
+    fn persistence(threshold: usize) -> Persistence {
+        Persistence {
+            threshold,
+            hysteresis: true,
+            counted: None,
+        }
+    }
+
+    #[test]
+    fn flickers_of_other_contacts_count_against_a_state_but_its_own_lost_contacts_do_not() {
+        // 30 own frames in three runs of 10, against a persistence of 25: flickers touching
+        // another vertex leave no stretch that wins by 25; flickers that only lost vertex 2
+        // are no evidence against the state, and its 30 frames win.
+        let members = vec![0, 2, 4];
+        let other = alternating(&[0, 1, 3]);
+        assert!(!Segment::new(&other, members.clone(), &persistence(25)).persistent);
+        let lost = alternating(&[0, 1]);
+        assert!(Segment::new(&lost, members.clone(), &persistence(25)).persistent);
+        // Without hysteresis only the own frames count, whatever the flickers.
+        let plain = Persistence {
+            hysteresis: false,
+            ..persistence(25)
+        };
+        assert!(Segment::new(&other, members.clone(), &plain).persistent);
+        // And a persistence longer than the own frames is never won.
+        assert!(!Segment::new(&lost, members, &persistence(31)).persistent);
+    }
+}
