@@ -104,7 +104,9 @@ fn a_touch_the_motion_turns_back_from_is_a_state_however_brief() {
     let truth = statements("square-peg", Noise::NONE, 0);
     assert_eq!(truth.len(), 7, "{truth:?}");
     let (got, tolerance) = statements_estimating("square-peg", Noise::NONE, 0);
-    assert_eq!((got, tolerance), (truth.clone(), 1e-4 * 1e3));
+    // The floor, in the example's millimetres.
+    let floor = apo::analysis::MINIMUM_TOLERANCE * 1e3;
+    assert_eq!((got, tolerance), (truth.clone(), floor));
     for seed in 1..=5 {
         let (got, tolerance) = statements_estimating("square-peg", Noise::new(0.05, 0.025), seed);
         assert_eq!(got, truth, "seed {seed}, tolerance {tolerance}");

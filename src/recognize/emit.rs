@@ -145,9 +145,17 @@ fn notation(state: &State) -> String {
     )
 }
 
-/// Rounds for the program text (µm and m°), printing integers without a fraction.
+/// Rounded as the program text writes numbers: to thousandths (µm and m°).
+fn rounded(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// Degrees: a state's rotation vector shorter than this is written as none.
+const NO_ROTATION_DEGREES: f64 = 5e-4;
+
+/// Rounds for the program text, printing integers without a fraction.
 fn number(x: f64) -> String {
-    let rounded = (x * 1000.0).round() / 1000.0;
+    let rounded = rounded(x);
     let rounded = if rounded == 0.0 { 0.0 } else { rounded };
     format!("{rounded}")
 }
@@ -164,13 +172,12 @@ fn unit_vector(v: &Vector) -> String {
 /// The pose a program declares for `pose` (scene units of `mm` millimetres): rounded as
 /// [`pose_literal`] writes it, and read back as the checker reads it.
 pub(crate) fn as_written(pose: &Pose, mm: f64) -> Pose {
-    let round = |x: f64| (x * 1000.0).round() / 1000.0;
-    let position = (pose.translation.vector * mm).map(round) / mm;
+    let position = (pose.translation.vector * mm).map(rounded) / mm;
     let degrees = pose.rotation.scaled_axis() * (180.0 / std::f64::consts::PI);
-    let rotation = if degrees.norm() < 5e-4 {
+    let rotation = if degrees.norm() < NO_ROTATION_DEGREES {
         Vector::zeros()
     } else {
-        degrees.map(round) * (std::f64::consts::PI / 180.0)
+        degrees.map(rounded) * (std::f64::consts::PI / 180.0)
     };
     Pose::from_parts(
         na::Translation3::from(position),
@@ -181,7 +188,7 @@ pub(crate) fn as_written(pose: &Pose, mm: f64) -> Pose {
 fn pose_literal(pose: &Pose, mm: f64) -> String {
     let position = pose.translation.vector * mm;
     let rotation = pose.rotation.scaled_axis() * (180.0 / std::f64::consts::PI);
-    if rotation.norm() < 5e-4 {
+    if rotation.norm() < NO_ROTATION_DEGREES {
         format!("pose {} mm", vector(&position))
     } else {
         format!(
