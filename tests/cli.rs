@@ -486,6 +486,34 @@ fn dense_t_slot_compiles_without_a_repair(seed: &str) {
     assert_eq!(found, skills, "seed {seed}: {printed}");
 }
 
+/// `scene` compiled into `dir` (a scratch directory's name): the program's path.
+fn compiled(scene: &Path, dir: &str) -> PathBuf {
+    let program = scratch(dir).join("tight.skill");
+    let out = apo(&[
+        "compile",
+        scene.to_str().expect("utf-8"),
+        "-o",
+        program.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{dir}: {}", text(&out.stderr));
+    program
+}
+
+/// `apo run program args…`: whether it succeeded, its statements' outcomes and all it printed.
+fn run_outcomes(program: &Path, args: &[&str]) -> (bool, Vec<String>, String) {
+    let mut all = vec!["run", program.to_str().expect("utf-8")];
+    all.extend_from_slice(args);
+    let out = apo(&all);
+    let printed = text(&out.stdout) + &text(&out.stderr);
+    let outcomes = printed
+        .lines()
+        .filter_map(|line| line.split_whitespace().nth(2))
+        .filter(|word| ["reached", "recovered", "failed"].contains(word))
+        .map(str::to_string)
+        .collect();
+    (out.status.success(), outcomes, printed)
+}
+
 #[test]
 fn the_tight_pegs_noisy_recordings_compile_to_programs_that_run_with_and_without_friction() {
     // Compiled from noisy recordings, the depart's direction is a few thousandths off the far
@@ -497,32 +525,51 @@ fn the_tight_pegs_noisy_recordings_compile_to_programs_that_run_with_and_without
         .into_iter()
         .chain(["1", "2", "4", "9"].map(|seed| (seed, "0")))
     {
-        let dir = scratch(&format!("tight-peg-{seed}-{friction}"));
+        let name = format!("tight-peg-{seed}-{friction}");
+        let dir = scratch(&name);
         let dir_text = dir.to_str().expect("utf-8 path");
         let out = apo(&["example", "tight-square-peg", dir_text, "--seed", seed]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        let program = dir.join("tight.skill");
-        let program_text = program.to_str().expect("utf-8");
-        let scene = dir.join("scene.toml");
-        let out = apo(&[
-            "compile",
-            scene.to_str().expect("utf-8"),
-            "-o",
-            program_text,
-        ]);
-        assert!(out.status.success(), "seed {seed}: {}", text(&out.stderr));
-        let out = apo(&["run", program_text, "--friction", friction]);
-        let printed = text(&out.stdout) + &text(&out.stderr);
-        assert!(out.status.success(), "seed {seed}, μ {friction}: {printed}");
-        let outcomes: Vec<&str> = printed
-            .lines()
-            .filter_map(|line| line.split_whitespace().nth(2))
-            .filter(|word| ["reached", "recovered", "failed"].contains(word))
-            .collect();
+        let program = compiled(&dir.join("scene.toml"), &format!("{name}-program"));
+        let (success, outcomes, printed) = run_outcomes(&program, &["--friction", friction]);
+        assert!(success, "seed {seed}, μ {friction}: {printed}");
         assert_eq!(
             outcomes,
             vec!["reached"; 7],
             "seed {seed}, μ {friction}: {printed}"
         );
     }
+}
+
+#[test]
+fn the_tight_peg_started_off_the_holes_line_is_steered_into_it_along_the_rim() {
+    // Started 2 mm / 2° off, the peg slid along the rim 0.8 mm to the side of a hole only
+    // 0.5 mm wider than it, held across its slide where it landed, and passed over the hole
+    // (seeds 2, 3 and 5 at μ 0.3 failed so); steered across into the target's region, it
+    // drops in.
+    let scene = Path::new("examples/tight-square-peg/scene.toml");
+    let program = compiled(scene, "tight-peg-perturbed");
+    for seed in ["2", "3", "5"] {
+        let (success, _, printed) = run_outcomes(
+            &program,
+            &["--friction", "0.3", "--perturb", "2mm,2deg", "--seed", seed],
+        );
+        assert!(success, "seed {seed}: {printed}");
+        assert!(
+            printed.contains("final state `s7`"),
+            "seed {seed}: {printed}"
+        );
+    }
+}
+
+#[test]
+fn a_depart_that_breaks_free_of_a_stick_is_verified_where_the_part_comes_to_rest() {
+    // At μ 0.6 the tight peg sticks on its way up the far wall until the wrist pulls 5.7 N,
+    // then springs 2.8 mm in 20 ms: its depart's distance was reached in flight, off the wall,
+    // and the retry went another depart's length out of the hole.
+    let scene = Path::new("examples/tight-square-peg/scene.toml");
+    let program = compiled(scene, "tight-peg-sticking");
+    let (success, outcomes, printed) = run_outcomes(&program, &["--friction", "0.6"]);
+    assert!(success, "{printed}");
+    assert_eq!(outcomes, vec!["reached"; 7], "{printed}");
 }

@@ -29,6 +29,9 @@ use crate::geom::{na, Point, Pose, Vector};
 /// error over this time, at most the motion's speed).
 const STEER_TIME: f64 = 0.1;
 
+/// A part moving faster than this many times its motion's speed is springing towards the hand.
+const SPRINGING_FACTOR: f64 = 2.0;
+
 /// Why a primitive sequence stopped early: a guard, an `abort`, or the timeout. An interrupt is
 /// never absorbed by recovery: it fails the statement.
 #[derive(Debug, Clone)]
@@ -516,6 +519,22 @@ impl Watch {
     }
 }
 
+/// Bisection steps of [`Interpreter::across_goal`]'s search for the edge of a target's region.
+const ACROSS_SEARCH_STEPS: usize = 8;
+
+/// The target a translation that presses (a slide, or a motion keeping its contacts) is steered
+/// towards across both its direction and its press: a declared target with contacts, where
+/// that axis is not left force-free.
+fn steer_target<'a>(motion: &BoundMotion, context: &'a Context) -> Option<&'a Target> {
+    let sliding = matches!(motion.linear, Some(Linear::Velocity { .. }))
+        && motion.press.is_some()
+        && motion.angular.is_none();
+    if !sliding || motion.compliance.across {
+        return None;
+    }
+    context.target.as_ref().filter(|target| target.touching)
+}
+
 impl Interpreter<'_> {
     /// Runs one motion to its end.
     pub(super) fn motion(
@@ -525,14 +544,17 @@ impl Interpreter<'_> {
     ) -> Result<MotionEnd, ExecError> {
         let start = self.arm.measure()?;
         let dt = self.arm.period();
-        let (motion, steer) = self.keeping_contacts(motion, context);
+        let motion = self.keeping_contacts(motion, context);
         let plan = Plan::new(&motion, &start.pose);
-        // Across a kept press that no kept contact pushes along, the part is steered to the
+        // Across a press that no kept contact pushes along, the part is steered to the
         // target's declared position there (the axis the plan's basis puts third).
-        let steer = steer.map(|goal| {
-            let axis = plan.command.linear_axes.column(2).into_owned();
-            (axis, axis.dot(&goal.coords))
-        });
+        let steer = match steer_target(&motion, context) {
+            Some(target) => {
+                let axis = plan.command.linear_axes.column(2).into_owned();
+                Some((axis, self.across_goal(&axis, &start.pose, target)?))
+            }
+            None => None,
+        };
         // A motion with nothing to do (a zero turn) is done at once.
         if !plan.has_linear && !plan.has_angular && motion.press.is_none() && motion.until.is_none()
         {
@@ -608,6 +630,12 @@ impl Interpreter<'_> {
                 return Ok(MotionEnd::Interrupted(Interrupt::Guard(g)));
             }
             if motion.until.as_ref().is_some_and(|c| c.holds(&sample)) {
+                // A part that broke free of a stick springs towards the hand, faster than the
+                // motion: its state is where it comes to rest, not where it flies past.
+                let step = (measurement.pose.translation.vector - before.translation.vector).norm();
+                if plan.has_linear && step > SPRINGING_FACTOR * plan.linear_speed * dt {
+                    return self.come_to_rest();
+                }
                 return Ok(MotionEnd::Done);
             }
             let progress = Progress {
@@ -641,23 +669,17 @@ impl Interpreter<'_> {
     }
 
     /// `motion`, with a light press into the start state's contacts when it translates along
-    /// them without pressing or turning (a `make_contact` along a surface), and where to steer
-    /// it across both the motion and the press (the target's declared position, when no kept
-    /// contact pushes that way).
-    fn keeping_contacts(
-        &self,
-        motion: &BoundMotion,
-        context: &Context,
-    ) -> (BoundMotion, Option<Point>) {
+    /// them without pressing or turning (a `make_contact` along a surface).
+    fn keeping_contacts(&self, motion: &BoundMotion, context: &Context) -> BoundMotion {
         let mut kept = motion.clone();
         let Some(Linear::Velocity { dir, .. }) = motion.linear else {
-            return (kept, None);
+            return kept;
         };
         if self.settings.keep_force <= 0.0 || motion.press.is_some() || motion.angular.is_some() {
-            return (kept, None);
+            return kept;
         }
         let Some((contacts, _)) = &context.source else {
-            return (kept, None);
+            return kept;
         };
         // Only contacts the motion keeps (tangent to it within the angle that makes two
         // contact planes one: a compiled direction measured on noisy poses is a few
@@ -671,21 +693,60 @@ impl Interpreter<'_> {
         let into: Vector = tangent_contacts().map(|c| -c.normal.into_inner()).sum();
         let across = into - dir * dir.dot(&into);
         let Some(press) = across.try_normalize(1e-6) else {
-            return (kept, None);
+            return kept;
         };
         kept.press = Some((press, self.settings.keep_force));
         // Where a kept contact pushes across the press too, only the press holds the part there:
-        // the preloads earlier statements left on it are let go. Where none does, nothing
-        // holds it, and force-free it drifts into a side wall a clearance away: it is steered
-        // to the target's declared position instead.
+        // the preloads earlier statements left on it are let go.
         let third = dir.cross(&press);
         kept.compliance.across = tangent_contacts().any(|c| c.normal.dot(&third).abs() > tangent);
-        let goal = context
-            .target
-            .as_ref()
-            .filter(|target| target.touching && !kept.compliance.across)
-            .map(|target| Point::from(target.pose.translation.vector));
-        (kept, goal)
+        kept
+    }
+
+    /// Where along `axis` (a unit vector across a sliding motion) to steer the part's origin
+    /// from `start`: where it is, if the target's declared pose moved there by twice its offset
+    /// is still in the target state; else halfway from the declared position to the edge of
+    /// the target's region on the part's side. The declared position across a slide is only as
+    /// good as the demonstration's tracking (3 mm off in the real recording); only where the
+    /// target's contacts need it (a hole 0.5 mm wider than its peg) does it matter.
+    fn across_goal(
+        &mut self,
+        axis: &Vector,
+        start: &Pose,
+        target: &Target,
+    ) -> Result<f64, ExecError> {
+        let declared = axis.dot(&target.pose.translation.vector);
+        let offset = axis.dot(&start.translation.vector) - declared;
+        // The target's contacts (feature pairs) at its declared pose moved by `shift`: they
+        // stay while each contact point stays on its features.
+        let pairs = |shift: f64| {
+            let mut pose = target.pose;
+            pose.translation.vector += axis * shift;
+            let mut pairs: Vec<_> = self
+                .detect_at(&pose)
+                .contacts
+                .iter()
+                .map(contact::Contact::pair)
+                .collect();
+            pairs.sort_unstable();
+            pairs.dedup();
+            pairs
+        };
+        let declared_pairs = pairs(0.0);
+        let holds = |shift: f64| -> Result<bool, ExecError> { Ok(pairs(shift) == declared_pairs) };
+        if holds(2.0 * offset)? {
+            return Ok(declared + offset);
+        }
+        let (mut inside, mut outside) = (0.0, 2.0 * offset);
+        for _ in 0..ACROSS_SEARCH_STEPS {
+            let middle = 0.5 * (inside + outside);
+            if holds(middle)? {
+                inside = middle;
+            } else {
+                outside = middle;
+            }
+        }
+        Ok(declared + 0.5 * inside)
     }
 
     /// The contacts at `pose` (contact detection only: no correction, no indices).

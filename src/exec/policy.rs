@@ -423,7 +423,7 @@ impl Interpreter<'_> {
     /// rest window, at most the rest limit): a position set-point starts from rest, since a
     /// part still springing back towards the hand (after it lost a contact) would carry that
     /// lag into the displacement.
-    fn come_to_rest(&mut self) -> Result<MotionEnd, ExecError> {
+    pub(super) fn come_to_rest(&mut self) -> Result<MotionEnd, ExecError> {
         let settings = self.settings;
         let hold = BoundMotion {
             linear: None,
