@@ -244,8 +244,9 @@ fn condition() -> BoxedStrategy<Condition> {
             inner
                 .clone()
                 .prop_map(|c| Condition::Not(Box::new(c), span())),
-            prop::collection::vec(inner.clone(), 2..4).prop_map(|cs| Condition::And(cs, span())),
-            prop::collection::vec(inner, 2..4).prop_map(|cs| Condition::Or(cs, span())),
+            prop::collection::vec(inner.clone(), 2..4)
+                .prop_map(|cs| Condition::And(cs.into(), span())),
+            prop::collection::vec(inner, 2..4).prop_map(|cs| Condition::Or(cs.into(), span())),
         ]
     })
     .boxed()
@@ -335,7 +336,7 @@ fn statement() -> BoxedStrategy<Statement> {
         )
             .prop_map(|(name, args, flag, until, target)| Statement::Call(Call {
                 name,
-                args,
+                args: args.into(),
                 flag,
                 until,
                 target,

@@ -4,6 +4,10 @@
 //! comment after it) so that the formatter keeps them. Spans compare like any other field;
 //! [`super::spans::without_spans`] removes them to compare trees by structure and text.
 
+use std::fmt;
+use std::ops::{Deref, Range};
+use std::sync::{Arc, OnceLock};
+
 use super::small_string::SmallString;
 use super::units::Unit;
 
@@ -335,13 +339,128 @@ impl Statement {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Call {
     pub name: Name,
-    pub args: Vec<Arg>,
+    pub args: Arguments,
     pub flag: Option<Name>,
     /// Inline: the parser adds a task's line where it is parsed, so the statement moves little,
     /// and a box would be an allocation (and a free) per call with a condition.
     pub until: Option<Condition>,
     pub target: Option<Name>,
     pub span: Span,
+}
+
+/// Elements of a node (a call's arguments, an `and`'s or `or`'s operands) as a range of a pool
+/// that holds those of every such node of one parse: a node allocates (and frees) nothing for
+/// them, where a vector each cost an allocation and a free.
+pub struct Pooled<T> {
+    /// Filled once, by the parser, when the whole text has parsed; `None` when empty.
+    pool: Option<Arc<OnceLock<Vec<T>>>>,
+    start: u32,
+    end: u32,
+}
+
+/// The pool that [`Pooled`] ranges of one parse refer to, filled when the text has parsed.
+pub type Pool<T> = Arc<OnceLock<Vec<T>>>;
+
+/// The arguments of a call.
+pub type Arguments = Pooled<Arg>;
+
+/// The operands of an `and` or an `or` (at least two).
+pub type Operands = Pooled<Condition>;
+
+impl<T> Pooled<T> {
+    /// `range` of the elements that `pool` will hold when it is filled.
+    pub fn in_pool(pool: &Pool<T>, range: Range<usize>) -> Pooled<T> {
+        if range.is_empty() {
+            return Pooled::default();
+        }
+        let narrow = |at: usize| u32::try_from(at).expect("fewer than 2^32 nodes in a text");
+        Pooled {
+            pool: Some(Arc::clone(pool)),
+            start: narrow(range.start),
+            end: narrow(range.end),
+        }
+    }
+
+    fn owned_pool(&mut self) -> Option<&mut Vec<T>> {
+        self.pool
+            .as_mut()
+            .and_then(Arc::get_mut)
+            .and_then(OnceLock::get_mut)
+    }
+}
+
+impl<T: Clone> Pooled<T> {
+    /// The elements, to change them in place (copied into a pool of their own first, unless
+    /// they are the whole of one that nothing else shares).
+    pub fn make_mut(&mut self) -> &mut [T] {
+        let (start, end) = (self.start, self.end as usize);
+        let sole = start == 0 && self.owned_pool().is_some_and(|all| all.len() == end);
+        if !sole {
+            *self = Pooled::from(self.to_vec());
+        }
+        self.owned_pool().map_or(&mut [], |all| &mut all[..])
+    }
+}
+
+impl<T> Default for Pooled<T> {
+    fn default() -> Pooled<T> {
+        Pooled {
+            pool: None,
+            start: 0,
+            end: 0,
+        }
+    }
+}
+
+impl<T> Clone for Pooled<T> {
+    fn clone(&self) -> Pooled<T> {
+        Pooled {
+            pool: self.pool.clone(),
+            start: self.start,
+            end: self.end,
+        }
+    }
+}
+
+impl<T> From<Vec<T>> for Pooled<T> {
+    fn from(elements: Vec<T>) -> Pooled<T> {
+        let pool = Arc::new(OnceLock::new());
+        let pooled = Pooled::in_pool(&pool, 0..elements.len());
+        if pool.set(elements).is_err() {
+            unreachable!("a new pool is empty");
+        }
+        pooled
+    }
+}
+
+impl<T> Deref for Pooled<T> {
+    type Target = [T];
+    fn deref(&self) -> &[T] {
+        match self.pool.as_deref().and_then(OnceLock::get) {
+            Some(all) => &all[self.start as usize..self.end as usize],
+            None => &[],
+        }
+    }
+}
+
+impl<'a, T> IntoIterator for &'a Pooled<T> {
+    type Item = &'a T;
+    type IntoIter = std::slice::Iter<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl<T: PartialEq> PartialEq for Pooled<T> {
+    fn eq(&self, other: &Pooled<T>) -> bool {
+        **self == **other
+    }
+}
+
+impl<T: fmt::Debug> fmt::Debug for Pooled<T> {
+    fn fmt(&self, formatter: &mut fmt::Formatter) -> fmt::Result {
+        formatter.debug_list().entries(self.iter()).finish()
+    }
 }
 
 /// `name value`.
@@ -439,9 +558,9 @@ pub enum Condition {
     Ref(Name),
     Not(Box<Condition>, Span),
     /// At least two operands.
-    And(Vec<Condition>, Span),
+    And(Operands, Span),
     /// At least two operands.
-    Or(Vec<Condition>, Span),
+    Or(Operands, Span),
 }
 
 impl Condition {

@@ -21,17 +21,13 @@ use super::units::Unit;
 /// Parses `text`; `Err(offset)` is the furthest place a rule failed (the text does not follow
 /// the grammar). Literal problems (numbers out of range, too many `not`s) come with the tree.
 pub fn parse(text: &str) -> Result<(Program, Vec<Problem>), usize> {
-    let mut parser = Descent {
-        text,
-        bytes: text.as_bytes(),
-        pos: 0,
-        furthest: 0,
-        problems: Vec::new(),
-        depth: 0,
-        too_deep: false,
-    };
+    let mut parser = Descent::new(text);
     match parser.program() {
-        Some(program) if !parser.too_deep => Ok((program, parser.problems)),
+        Some(program) if !parser.too_deep => {
+            parser.arguments.fill();
+            parser.operands.into_iter().for_each(Filling::fill);
+            Ok((program, parser.problems))
+        }
         _ => Err(parser.furthest),
     }
 }
@@ -86,6 +82,15 @@ struct Descent<'t> {
     /// A bracket would have opened level `MAX_NESTING + 1`: the parse fails, and the nesting
     /// pre-scan words the error.
     too_deep: bool,
+    /// The arguments of every call parsed, in their order (a failed parse's tree is dropped
+    /// unread, so the pools are filled only when the whole text has parsed).
+    arguments: Filling<Arg>,
+    /// The operands of every `and` and `or` condition, by the nesting level of
+    /// [`Descent::logic`] (one level's operands are contiguous: those nested in them are on
+    /// the levels below, and a pool refers to none of its own level, so none to itself).
+    operands: Vec<Filling<Condition>>,
+    /// The number of [`Descent::logic`] rules under way.
+    logic_level: usize,
 }
 
 /// Collects the lines of a block with their comments, blank lines collapsed.
@@ -131,13 +136,95 @@ impl<T> Lines<T> {
 
 /// What conditions and predicates share: `and`, `or`, `not` over atoms of their own.
 trait Logic: Sized {
-    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self;
+    /// Where the operands of one `and` or `or` gather as they are parsed.
+    type Gathering;
+    /// Gathers `first` and `second`, the first two operands of an `and` or `or` at nesting
+    /// `level` of [`Descent::logic`].
+    fn begin(parser: &mut Descent, level: usize, first: Self, second: Self) -> Self::Gathering;
+    fn gather(parser: &mut Descent, gathering: &mut Self::Gathering, operand: Self);
+    fn combine(parser: &Descent, or: bool, gathering: Self::Gathering, span: Span) -> Self;
     fn not(inner: Self, span: Span) -> Self;
     fn atom(parser: &mut Descent) -> Option<Self>;
 }
 
+/// Elements gathered for pools, in chunks: each chunk's pool gets its elements when the text
+/// has parsed. A chunk is allocated once, at its capacity: growing one vector for them all
+/// copied every element again at each doubling.
+struct Filling<T> {
+    /// The chunk being filled (never past its capacity) and its pool.
+    elements: Vec<T>,
+    pool: Pool<T>,
+    /// The chunks filled before, with their pools.
+    full: Vec<(Vec<T>, Pool<T>)>,
+}
+
+impl<T> Filling<T> {
+    /// The capacity of the first chunk, and the most any chunk after it doubles to.
+    const FIRST_CHUNK: usize = 16;
+    const LARGEST_CHUNK: usize = 1024;
+
+    fn new() -> Filling<T> {
+        Filling {
+            elements: Vec::new(),
+            pool: Pool::default(),
+            full: Vec::new(),
+        }
+    }
+    /// Where the elements of a node start that are pushed next.
+    fn start(&self) -> usize {
+        self.elements.len()
+    }
+    /// Adds `element` to those of the node that starts at `start`: a node's elements are
+    /// contiguous, so they move along into a new chunk when this one is full.
+    fn push(&mut self, start: &mut usize, element: T) {
+        if self.elements.len() == self.elements.capacity() {
+            let node = self.elements.len() - *start;
+            let capacity = (2 * self.elements.capacity())
+                .clamp(Self::FIRST_CHUNK, Self::LARGEST_CHUNK)
+                .max(2 * (node + 1));
+            let mut chunk = Vec::with_capacity(capacity);
+            chunk.extend(self.elements.drain(*start..));
+            let full = std::mem::replace(&mut self.elements, chunk);
+            let pool = std::mem::take(&mut self.pool);
+            if full.capacity() > 0 {
+                self.full.push((full, pool));
+            }
+            *start = 0;
+        }
+        self.elements.push(element);
+    }
+    /// The elements of the node that starts at `start`.
+    fn since(&self, start: usize) -> Pooled<T> {
+        Pooled::in_pool(&self.pool, start..self.elements.len())
+    }
+    /// Makes the pools' ranges readable (those of attempts that failed are never read).
+    fn fill(self) {
+        let last = (self.elements, self.pool);
+        for (elements, pool) in self.full.into_iter().chain([last]) {
+            let filled = pool.set(elements);
+            debug_assert!(filled.is_ok(), "a pool is filled once");
+        }
+    }
+}
+
 impl Logic for Condition {
-    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self {
+    /// The nesting level (whose pools the operands are in) and the position of the first.
+    type Gathering = (usize, usize);
+    fn begin(parser: &mut Descent, level: usize, first: Self, second: Self) -> (usize, usize) {
+        if parser.operands.len() <= level {
+            parser.operands.resize_with(level + 1, Filling::new);
+        }
+        let operands = &mut parser.operands[level];
+        let mut start = operands.start();
+        operands.push(&mut start, first);
+        operands.push(&mut start, second);
+        (level, start)
+    }
+    fn gather(parser: &mut Descent, (level, start): &mut (usize, usize), operand: Self) {
+        parser.operands[*level].push(start, operand);
+    }
+    fn combine(parser: &Descent, or: bool, (level, start): (usize, usize), span: Span) -> Self {
+        let operands = parser.operands[level].since(start);
         if or {
             Condition::Or(operands, span)
         } else {
@@ -153,7 +240,14 @@ impl Logic for Condition {
 }
 
 impl Logic for Predicate {
-    fn combine(or: bool, operands: Vec<Self>, span: Span) -> Self {
+    type Gathering = Vec<Predicate>;
+    fn begin(_: &mut Descent, _: usize, first: Self, second: Self) -> Vec<Predicate> {
+        vec![first, second]
+    }
+    fn gather(_: &mut Descent, gathering: &mut Vec<Predicate>, operand: Self) {
+        gathering.push(operand);
+    }
+    fn combine(_: &Descent, or: bool, operands: Vec<Predicate>, span: Span) -> Self {
         if or {
             Predicate::Or(operands, span)
         } else {
@@ -169,6 +263,21 @@ impl Logic for Predicate {
 }
 
 impl<'t> Descent<'t> {
+    fn new(text: &'t str) -> Descent<'t> {
+        Descent {
+            text,
+            bytes: text.as_bytes(),
+            pos: 0,
+            furthest: 0,
+            problems: Vec::new(),
+            depth: 0,
+            too_deep: false,
+            arguments: Filling::new(),
+            operands: Vec::new(),
+            logic_level: 0,
+        }
+    }
+
     // ── primitives ─────────────────────────────────────────────────────────────────────────
 
     fn mark(&self) -> Mark {
@@ -1243,7 +1352,7 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         let name = self.ident()?;
         self.ws();
-        let mut args = Vec::new();
+        let mut first_arg = self.arguments.start();
         self.repeat(|p| {
             p.attempt(|p| {
                 if p.is_keyword("until") {
@@ -1259,9 +1368,10 @@ impl<'t> Descent<'t> {
                     span: p.span_from(arg_start),
                 })
             })
-            .map(|arg| args.push(arg))
+            .map(|arg| p.arguments.push(&mut first_arg, arg))
             .is_some()
         });
+        let args = self.arguments.since(first_arg);
         self.ws();
         let flag = if self.is_keyword("until") {
             None
@@ -1422,7 +1532,15 @@ impl<'t> Descent<'t> {
     /// `OPERAND ~ (kw_and ~ OPERAND)*` (`cond_and`, `pred_and`); one operand stands alone.
     /// (`OR` is a constant, so that the keyword's compare is one of known length.)
     fn logic<L: Logic, const OR: bool>(&mut self) -> Option<L> {
-        let or = OR;
+        let level = self.logic_level;
+        self.logic_level += 1;
+        let result = self.logic_at::<L, OR>(level);
+        self.logic_level = level;
+        result
+    }
+
+    /// [`Descent::logic`] at nesting `level`, where its operands gather.
+    fn logic_at<L: Logic, const OR: bool>(&mut self, level: usize) -> Option<L> {
         let start = self.pos;
         let operand = |p: &mut Self| {
             if OR {
@@ -1439,27 +1557,27 @@ impl<'t> Descent<'t> {
             self.failed_here();
             return Some(first);
         }
-        // Moved into `operands` when a second operand follows.
-        let mut first = Some(first);
-        let mut operands: Vec<L> = Vec::new();
+        // Gathered with the second operand, when one follows.
+        let mut alone = Some(first);
+        let mut gathering = None;
         self.repeat(|p| {
-            p.attempt(|p| {
+            let Some(next) = p.attempt(|p| {
                 p.keyword(keyword)?;
                 p.ws();
                 operand(p)
-            })
-            .map(|next| {
-                if let Some(first) = first.take() {
-                    operands = Vec::with_capacity(2);
-                    operands.push(first);
-                }
-                operands.push(next);
-            })
-            .is_some()
+            }) else {
+                return false;
+            };
+            if let Some(first) = alone.take() {
+                gathering = Some(L::begin(p, level, first, next));
+            } else if let Some(gathering) = &mut gathering {
+                L::gather(p, gathering, next);
+            }
+            true
         });
-        match first {
-            Some(alone) => Some(alone),
-            None => Some(L::combine(or, operands, self.span_from(start))),
+        match gathering {
+            Some(gathering) => Some(L::combine(self, OR, gathering, self.span_from(start))),
+            None => alone,
         }
     }
 
@@ -1581,20 +1699,8 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn descent(text: &str) -> Descent<'_> {
-        Descent {
-            text,
-            bytes: text.as_bytes(),
-            pos: 0,
-            furthest: 0,
-            problems: Vec::new(),
-            depth: 0,
-            too_deep: false,
-        }
-    }
-
     fn number_of(text: &str) -> f64 {
-        let mut parser = descent(text);
+        let mut parser = Descent::new(text);
         let value = parser.number().unwrap();
         assert_eq!(parser.pos, text.len(), "{text}");
         value
@@ -1608,13 +1714,13 @@ mod tests {
         ] {
             for after in ["", " ", ")"] {
                 let text = format!("{symbol}{after}");
-                let mut parser = descent(&text);
+                let mut parser = Descent::new(&text);
                 assert_eq!(parser.unit(), Unit::from_symbol(symbol), "{text}");
                 assert_eq!(parser.pos, symbol.len(), "{text}");
             }
         }
         for text in ["kg", "Nx", "mms", "sec", "degs", "x"] {
-            assert_eq!(descent(text).unit(), None, "{text}");
+            assert_eq!(Descent::new(text).unit(), None, "{text}");
         }
     }
 

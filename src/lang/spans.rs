@@ -39,6 +39,14 @@ impl<T: Spans> Spans for Vec<T> {
     }
 }
 
+impl<T: Spans + Clone> Spans for Pooled<T> {
+    fn each_span(&mut self, visit: &mut dyn FnMut(&mut Span)) {
+        for arg in self.make_mut() {
+            arg.each_span(visit);
+        }
+    }
+}
+
 impl<T: Spans> Spans for Box<T> {
     fn each_span(&mut self, visit: &mut dyn FnMut(&mut Span)) {
         (**self).each_span(visit);
