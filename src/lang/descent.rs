@@ -509,7 +509,9 @@ impl<'t> Descent<'t> {
         (count, value)
     }
 
-    /// `number`: `-`? digits, an optional fraction and exponent; its value.
+    /// `number`: `-`? digits, an optional fraction and exponent; its value. Inline in its
+    /// callers: a call of it saved and restored registers for some 18 instructions of ~100.
+    #[inline(always)]
     fn number(&mut self) -> Option<f64> {
         let start = self.pos;
         let negative = self.peek() == Some(b'-');
