@@ -109,9 +109,39 @@ pub fn lookup(word: &str) -> Option<&'static Keyword> {
     KEYWORDS.iter().find(|keyword| keyword.word == word)
 }
 
+/// For each first letter, a bit per length (below 32) of the reserved words that start with
+/// it: most names are not of such a length, which one test tells without the index below.
+const RESERVED_LENGTHS: [u32; 26] = {
+    let mut lengths = [0u32; 26];
+    let mut index = 0;
+    while index < KEYWORDS.len() {
+        let word = KEYWORDS[index].word.as_bytes();
+        if KEYWORDS[index].reserved {
+            assert!(word.len() < 32 && word[0].is_ascii_lowercase());
+            lengths[(word[0] - b'a') as usize] |= 1 << word.len();
+        }
+        index += 1;
+    }
+    lengths
+};
+
 /// Whether `word` can never be a name (a state, skill, task or parameter). The parser asks
-/// this of every name, so the reserved words are indexed by their first letter.
+/// this of every name, so the reserved words are indexed by their first letter (and, before
+/// that, their lengths by it).
+#[inline]
 pub fn is_reserved(word: &str) -> bool {
+    let length_reserved = match word.as_bytes().first() {
+        Some(first @ b'a'..=b'z') => {
+            let lengths = RESERVED_LENGTHS[usize::from(first - b'a')];
+            word.len() < 32 && lengths & (1 << word.len()) != 0
+        }
+        _ => false,
+    };
+    length_reserved && is_reserved_word(word)
+}
+
+/// [`is_reserved`] for a word of a reserved word's first letter and length.
+fn is_reserved_word(word: &str) -> bool {
     static BY_LETTER: OnceLock<[Vec<&'static str>; 26]> = OnceLock::new();
     let index = BY_LETTER.get_or_init(|| {
         let mut index: [Vec<&'static str>; 26] = Default::default();
