@@ -229,16 +229,18 @@ impl Motion<'_> {
     fn turns_back_in(&self, runs: &[Run], segment: &Segment, persistence: &Persistence) -> bool {
         let (first, last) = (segment.first, segment.last);
         let far = |from: usize, i: usize| self.between(from, i).norm() >= self.reach;
-        let Some(before) = (0..first).rev().find(|&i| far(first, i)) else {
+        // The neighbourhood's frames, counted raw: a dwell is long however little it moves. So
+        // the reach's ends are looked for only within the persistence (a 360 Hz dwell spent
+        // most of recognition looking further).
+        let window = persistence.threshold;
+        let earliest = (last + 1).saturating_sub(window);
+        let Some(before) = (earliest..first).rev().find(|&i| far(first, i)) else {
             return false;
         };
-        let Some(after) = (last + 1..self.frames.len()).find(|&i| far(last, i)) else {
+        let latest = (before + window).min(self.frames.len().saturating_sub(1));
+        let Some(after) = (last + 1..=latest).find(|&i| far(last, i)) else {
             return false;
         };
-        // The neighbourhood's frames, counted raw: a dwell is long however little it moves.
-        if after - before > persistence.threshold {
-            return false;
-        }
         if self.between(before, first).dot(&self.between(last, after)) >= 0.0 {
             return false;
         }
