@@ -3,6 +3,7 @@
 //! (cached per relation, so that repeated states cost nothing).
 
 use std::collections::{HashMap, HashSet};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::contact::{
     self, ContactKind, ContactRelation, ContactSet, ContactSettings, CorrectionLimits, Feature,
@@ -12,6 +13,12 @@ use crate::geom::{Polyhedron, Pose};
 
 /// How many detect–correct rounds a frame may take before its contacts are taken as they are.
 const ROUNDS: usize = 4;
+
+/// [`Analyzer::analyze_all`] splits no run shorter than this many poses off to another core.
+const MINIMUM_RUN: usize = 2048;
+
+/// How many poses a run analyses between counts of its progress.
+const PROGRESS_STEP: usize = 1024;
 
 /// Everything apo knows about one configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,6 +185,89 @@ impl Analyzer {
             dropped,
             indices,
         })
+    }
+
+    /// Every pose's analysis, in order, as [`Analyzer::analyze`] one after another would give
+    /// it: the poses are split into one contiguous run per core, each analysed by a copy of
+    /// `self`, and a relation's indices are then made those of its first frame in the whole
+    /// sequence (a copy saw it first in its own run). `progress(done)` is called from this
+    /// thread now and then. `Err` is the first failing pose's index and its error.
+    pub fn analyze_all(
+        &mut self,
+        poses: &[Pose],
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Vec<FrameAnalysis>, (usize, DofError)> {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        let runs = cores.min(poses.len() / MINIMUM_RUN).max(1);
+        let length = poses.len().div_ceil(runs);
+        let done = AtomicUsize::new(0);
+        let analyse =
+            |analyzer: &mut Analyzer, first: usize, run: &[Pose], report: &mut dyn FnMut(usize)| {
+                let mut analyses = Vec::with_capacity(run.len());
+                for (offset, pose) in run.iter().enumerate() {
+                    analyses.push(analyzer.analyze(pose).map_err(|e| (first + offset, e))?);
+                    if offset % PROGRESS_STEP == PROGRESS_STEP - 1 {
+                        let total =
+                            PROGRESS_STEP + done.fetch_add(PROGRESS_STEP, Ordering::Relaxed);
+                        report(total);
+                    }
+                }
+                Ok::<_, (usize, DofError)>(analyses)
+            };
+        let mut results = std::thread::scope(|scope| {
+            let others: Vec<_> = poses
+                .chunks(length)
+                .enumerate()
+                .skip(1)
+                .map(|(run, chunk)| {
+                    let mut copy = self.clone();
+                    let analyse = &analyse;
+                    scope.spawn(move || analyse(&mut copy, run * length, chunk, &mut |_| {}))
+                })
+                .collect();
+            let first = poses.chunks(length).next().unwrap_or(&[]);
+            let mut results = vec![analyse(&mut *self, 0, first, progress)];
+            for other in others {
+                results.push(
+                    other
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                );
+            }
+            results
+        })
+        .into_iter();
+        let mut analyses = Vec::with_capacity(poses.len());
+        let first = results.next().unwrap_or(Ok(Vec::new()))?;
+        analyses.extend(first);
+        for (run, result) in results.enumerate() {
+            let start = (run + 1) * length;
+            let chunk = &poses[start..(start + length).min(poses.len())];
+            // A copy may fail on a relation an earlier run had already cached: that run is
+            // analysed again after the earlier ones, as in order.
+            let run_analyses = match result {
+                Ok(run_analyses) => run_analyses,
+                Err(_) => {
+                    let mut again = Vec::with_capacity(chunk.len());
+                    for (offset, pose) in chunk.iter().enumerate() {
+                        again.push(self.analyze(pose).map_err(|e| (start + offset, e))?);
+                    }
+                    again
+                }
+            };
+            for mut analysis in run_analyses {
+                let relation = analysis.contacts.relation();
+                match self.cache.get(&relation) {
+                    Some(indices) => analysis.indices = *indices,
+                    None => {
+                        self.cache.insert(relation, analysis.indices);
+                    }
+                }
+                analyses.push(analysis);
+            }
+            progress(analyses.len());
+        }
+        Ok(analyses)
     }
 
     /// The DOF indices of a contact set, from the cache when its relation was seen before.

@@ -167,3 +167,44 @@ fn tipped_from_an_edge_down_onto_its_face() {
     let centre = tip.parameters.rotation_centre.expect("a centre");
     assert!(centre.x.abs() < 1e-6 && centre.z.abs() < 1e-6, "{centre:?}");
 }
+
+#[test]
+fn frames_analysed_on_every_core_are_analysed_as_one_after_another() {
+    // A box tipping on the table and sliding, 6 000 poses: split over the cores, the analysis
+    // must give each frame what the frames in order give it, the DOF indices of a relation
+    // included (taken at the relation's first frame in the whole sequence, not in a core's run).
+    let polyhedron = |mesh: &TriangleMesh| Polyhedron::from_mesh(mesh).expect("a closed solid");
+    let analyzer = Analyzer::new(
+        polyhedron(&cube()),
+        polyhedron(&table()),
+        ContactSettings::new(0.5),
+    );
+    let poses: Vec<Pose> = (0..6000)
+        .map(|i| {
+            let t = i as f64 / 6000.0;
+            let tilt = 0.2 * (t * 37.0).sin().max(0.0);
+            let rotation = na::UnitQuaternion::from_scaled_axis(na::Vector3::new(0.0, tilt, 0.0));
+            let lowest = rotation * na::Vector3::new(10.0, 0.0, -10.0);
+            let height = -lowest
+                .z
+                .min((rotation * na::Vector3::new(-10.0, 0.0, -10.0)).z)
+                + 0.8
+                + (t * 91.0).sin();
+            Pose::from_parts(na::Translation3::new(50.0 * t, 0.0, height), rotation)
+        })
+        .collect();
+    let mut in_order = analyzer.clone();
+    let one_after_another: Vec<_> = poses
+        .iter()
+        .map(|pose| in_order.analyze(pose).expect("analysis"))
+        .collect();
+    let mut split = analyzer;
+    let all = split.analyze_all(&poses, &mut |_| {}).expect("analysis");
+    assert_eq!(all.len(), poses.len());
+    let relations: std::collections::HashSet<_> =
+        all.iter().map(|a| a.contacts.relation()).collect();
+    assert!(relations.len() >= 3, "{} relations", relations.len());
+    for (index, (split, in_order)) in all.iter().zip(&one_after_another).enumerate() {
+        assert_eq!(split, in_order, "frame {index}");
+    }
+}

@@ -293,15 +293,13 @@ pub fn analyse_frames(
             source_file: demonstration.source.clone(),
         });
     }
+    let poses: Vec<Pose> = frames.iter().map(|f| f.held_in_environment).collect();
+    let analyses = analyzer
+        .analyze_all(&poses, &mut |done| progress(done, frames.len()))
+        .map_err(|(index, error)| dof_error(&demonstration.source, frames[index].number)(error))?;
     let mut builder = RunBuilder::default();
-    for (index, frame) in frames.iter().enumerate() {
-        let analysis = analyzer
-            .analyze(&frame.held_in_environment)
-            .map_err(dof_error(&demonstration.source, frame.number))?;
+    for (index, analysis) in analyses.into_iter().enumerate() {
         builder.push(index, analysis);
-        if index % 1024 == 0 {
-            progress(index, frames.len());
-        }
     }
     progress(frames.len(), frames.len());
     let (runs, builder) = builder.split();
