@@ -228,3 +228,45 @@ fn an_until_written_as_a_clean_one_is_checked_against_each_tasks_guards() {
         "{rendered}"
     );
 }
+
+#[test]
+fn a_call_alike_to_a_clean_one_but_for_a_number_is_checked_for_that_number() {
+    // Each broken call differs from a clean one before it only in a number: its sign, zero or
+    // wholeness is what breaks it, and each is reported at its own line.
+    let (codes, rendered) = check(
+        "task t from free {\n  depart dir [0, 0, 1] by 10 mm speed 20 mm/s -> free\n  depart dir [0, 0, 1] by 10 mm speed 0 mm/s -> free\n  depart dir [0, 0, 1] by 11 mm speed 21 mm/s -> free\n  depart dir [0, 0, 1] by 12 mm speed -3 mm/s -> free\n  depart dir [0, 0, 0] by 10 mm speed 20 mm/s -> free\n  make_contact dir [0, 0, -1] until force > 5 N or contacts >= 2 -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n  make_contact dir [0, 0, -1] until force > 0 N or contacts >= 3 -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n  make_contact dir [0, 0, -1] until force > 6 N or contacts >= 2.5 -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n  make_contact dir [0, 0, -1] until force along [0, 0, 1] > 5 N -> on_top\n  depart dir [0, 0, 1] by 10 mm -> free\n  make_contact dir [0, 0, -1] until force along [0, 0, 0] > 5 N -> on_top\n}\n",
+        &mut common::world(),
+    );
+    let count = |text: &str| codes.iter().filter(|code| code.contains(text)).count();
+    assert_eq!(
+        count("the argument `speed` of `depart` must be positive"),
+        2,
+        "{rendered}"
+    );
+    assert_eq!(
+        count("the argument `dir` of `depart` is a zero direction"),
+        1,
+        "{rendered}"
+    );
+    assert_eq!(
+        count("the threshold of `force` must be positive"),
+        1,
+        "{rendered}"
+    );
+    assert_eq!(count("a contact count is a whole number"), 1, "{rendered}");
+    assert_eq!(
+        count("the direction of `force along` is a zero direction"),
+        1,
+        "{rendered}"
+    );
+    for written in [
+        "speed 0 mm/s",
+        "speed -3 mm/s",
+        "dir [0, 0, 0] by",
+        "> 0 N",
+        ">= 2.5",
+        "along [0, 0, 0]",
+    ] {
+        assert!(rendered.contains(written), "{written}: {rendered}");
+    }
+}

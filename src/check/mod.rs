@@ -30,7 +30,7 @@ pub use scene::{read_scene_info, GeometrySource, NoGeometry, SceneFailure, Scene
 pub use skills::{stdlib, SkillInfo, Stdlib, STDLIB_SOURCES};
 
 use names::{NameMap, NameSet};
-use repeats::{CleanConditions, Repeats};
+use repeats::{CleanCalls, CleanConditions, Repeats};
 use replay::Replay;
 use skills::{
     check_block, check_call, check_motion, check_recursion, check_skill_decl, unknown_state,
@@ -491,6 +491,7 @@ fn check_task<'p>(
     // Per statement: whether its check found no problem.
     let mut clean: Vec<bool> = Vec::new();
     let mut clean_untils = CleanConditions::new(sink.file.text());
+    let mut clean_calls = CleanCalls::new(sink.file.text());
     // The latest two targets marked: a task's cycle goes back and forth between a few states,
     // which are marked used once, without a hash of their name per statement.
     let mut marked: [Option<&'p SmallString>; 2] = [None, None];
@@ -530,8 +531,13 @@ fn check_task<'p>(
             TaskItem::Statement(statement) => {
                 let before = sink.problems.len();
                 match statement {
+                    // A call alike to a clean one is clean (its target marked used already).
+                    Statement::Call(call) if clean_calls.contains(call) => {}
                     Statement::Call(call) => {
                         check_call(sink, Scope::Task, context, call, Some(&mut clean_untils));
+                        if sink.problems.len() == before {
+                            clean_calls.insert(call);
+                        }
                     }
                     Statement::Motion(motion) => check_motion(sink, Scope::Task, context, motion),
                     Statement::Abort(..) => {}

@@ -7,6 +7,7 @@ use std::hash::Hasher;
 use crate::lang::ast::*;
 
 use super::names::NameHasher;
+use super::types::{same_task_condition, same_task_value};
 
 /// How many distinct calls a repeat is looked for among (the latest): enough for a cycle of a
 /// few skills with a few argument values each, few enough that a call that repeats none costs
@@ -70,22 +71,44 @@ impl Repeats {
 /// How many clean conditions [`CleanConditions`] remembers: a task's calls write a few.
 const REMEMBERED_CONDITIONS: usize = 4;
 
+/// The latest `N` things remembered, the oldest replaced first once there are `N`.
+struct Latest<T, const N: usize> {
+    recent: Vec<T>,
+    oldest: usize,
+}
+
+impl<T, const N: usize> Latest<T, N> {
+    fn new() -> Latest<T, N> {
+        Latest {
+            recent: Vec::new(),
+            oldest: 0,
+        }
+    }
+
+    fn insert(&mut self, item: T) {
+        if self.recent.len() < N {
+            self.recent.push(item);
+        } else {
+            self.recent[self.oldest] = item;
+            self.oldest = (self.oldest + 1) % N;
+        }
+    }
+}
+
 /// The latest conditions of a task found clean by a check that reads nothing but the condition
 /// and the task (its guards), by their text: a condition written the same is the same tree (as
 /// a call is, for [`Repeats`]), and is not checked again.
 pub struct CleanConditions<'t> {
     /// The text the conditions' spans point into.
     text: &'t str,
-    recent: Vec<&'t str>,
-    oldest: usize,
+    recent: Latest<&'t str, REMEMBERED_CONDITIONS>,
 }
 
 impl<'t> CleanConditions<'t> {
     pub fn new(text: &'t str) -> CleanConditions<'t> {
         CleanConditions {
             text,
-            recent: Vec::new(),
-            oldest: 0,
+            recent: Latest::new(),
         }
     }
 
@@ -97,22 +120,86 @@ impl<'t> CleanConditions<'t> {
     /// Whether `condition` is written as one found clean.
     pub fn contains(&self, condition: &Condition) -> bool {
         self.written(condition)
-            .is_some_and(|written| self.recent.contains(&written))
+            .is_some_and(|written| self.recent.recent.contains(&written))
     }
 
     /// Remembers `condition` as found clean, in place of the oldest when there are
     /// [`REMEMBERED_CONDITIONS`].
     pub fn insert(&mut self, condition: &Condition) {
-        let Some(written) = self.written(condition) else {
-            return;
-        };
-        if self.recent.len() < REMEMBERED_CONDITIONS {
-            self.recent.push(written);
-        } else {
-            self.recent[self.oldest] = written;
-            self.oldest = (self.oldest + 1) % REMEMBERED_CONDITIONS;
+        if let Some(written) = self.written(condition) {
+            self.recent.insert(written);
         }
     }
+}
+
+/// How many clean calls [`CleanCalls`] remembers: a task's cycle takes turns among a few
+/// skills, each with a few argument lists.
+const REMEMBERED_CALLS: usize = 8;
+
+/// The latest calls of a task found clean by the names-and-types check, which a call alike
+/// (for [`same_task_call`]: the same but for numbers that agree in sign, zero and wholeness)
+/// is not checked against again: the calls of a task differ mostly in speeds and distances,
+/// which [`Repeats`] keeps apart.
+pub struct CleanCalls<'p> {
+    /// The text the calls' spans point into.
+    text: &'p str,
+    recent: Latest<&'p Call, REMEMBERED_CALLS>,
+}
+
+impl<'p> CleanCalls<'p> {
+    pub fn new(text: &'p str) -> CleanCalls<'p> {
+        CleanCalls {
+            text,
+            recent: Latest::new(),
+        }
+    }
+
+    /// Whether `call` is alike to one found clean.
+    pub fn contains(&self, call: &Call) -> bool {
+        self.recent
+            .recent
+            .iter()
+            .any(|clean| same_task_call(clean, call, self.text))
+    }
+
+    /// Remembers `call` as found clean, in place of the oldest when there are
+    /// [`REMEMBERED_CALLS`].
+    pub fn insert(&mut self, call: &'p Call) {
+        self.recent.insert(call);
+    }
+}
+
+/// Whether a task's check of the calls `a` and `b` finds the same: the same skill, flag and
+/// target, arguments of the same names in the same order with values alike
+/// ([`same_task_value`]), and `until`s alike ([`same_task_condition`]) or written the same in
+/// `text` (which their spans point into).
+fn same_task_call(a: &Call, b: &Call, text: &str) -> bool {
+    let written = |condition: &Condition| {
+        let span = condition.span();
+        text.get(span.start..span.end)
+    };
+    let same_name = |a: &Option<Name>, b: &Option<Name>| match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => a.text == b.text,
+        _ => false,
+    };
+    a.name.text == b.name.text
+        && same_name(&a.target, &b.target)
+        && same_name(&a.flag, &b.flag)
+        && a.args.len() == b.args.len()
+        && a.args
+            .iter()
+            .zip(b.args.iter())
+            .all(|(a, b)| a.name.text == b.name.text && same_task_value(&a.value, &b.value))
+        && match (&a.until, &b.until) {
+            (None, None) => true,
+            // A condition written the same is the same tree: its text is compared first.
+            (Some(a), Some(b)) => {
+                written(a).is_some_and(|written_a| written(b) == Some(written_a))
+                    || same_task_condition(a, b)
+            }
+            _ => false,
+        }
 }
 
 /// Whether `condition` names a parameter anywhere (which a call's binding resolves, so that

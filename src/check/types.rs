@@ -341,11 +341,96 @@ fn check_ref(
     }
 }
 
+/// Whether a literal vector is too short to be a direction.
+fn is_zero_direction([x, y, z]: [f64; 3]) -> bool {
+    (x * x + y * y + z * z).sqrt() <= ZERO_DIRECTION
+}
+
+/// What the checks read of a literal number: whether it is above zero (a speed's, a
+/// threshold's) and whether it is whole (a contact count's).
+fn number_class(value: f64) -> (bool, bool) {
+    (value <= 0.0, value.fract() != 0.0)
+}
+
+/// Whether the checks read the same of the quantities `a` and `b`: their units and the classes
+/// of their numbers ([`number_class`]; wholeness only without a unit, as a count is written).
+fn same_quantity(a: &Quantity, b: &Quantity) -> bool {
+    if a.unit != b.unit {
+        return false;
+    }
+    // Equal numbers are alike without a class: most a task repeats.
+    if a.value == b.value {
+        return true;
+    }
+    if a.unit.is_some() {
+        // A quantity with a unit is never a count: its sign is all that is read of it.
+        return (a.value <= 0.0) == (b.value <= 0.0);
+    }
+    number_class(a.value) == number_class(b.value)
+}
+
+/// Whether the checks of a task's values ([`check_value`], [`check_positive`]) find the same
+/// of `a` as of `b`: literals of one kind and unit whose numbers are alike in what
+/// [`number_class`] and [`is_zero_direction`] read, or the same name. Spans are not compared:
+/// the two are alike only as far as a check that finds nothing goes.
+pub fn same_task_value(a: &Expr, b: &Expr) -> bool {
+    match (a, b) {
+        (Expr::Vector(a), Expr::Vector(b)) => {
+            a.unit == b.unit
+                && (a.components == b.components
+                    || is_zero_direction(a.components) == is_zero_direction(b.components))
+        }
+        (Expr::Quantity(a), Expr::Quantity(b)) => same_quantity(a, b),
+        // A task's check reads a text's kind, not its words.
+        (Expr::Text(_), Expr::Text(_)) => true,
+        (Expr::Ref(a), Expr::Ref(b)) => a.text == b.text,
+        (Expr::Condition(a), Expr::Condition(b)) => same_task_condition(a, b),
+        _ => false,
+    }
+}
+
+/// Whether [`check_condition`] in a task finds the same of `a` as of `b`: the same measures,
+/// nesting and names, with values alike as for [`same_task_value`] (the comparison's operator
+/// is not read).
+pub fn same_task_condition(a: &Condition, b: &Condition) -> bool {
+    match (a, b) {
+        (Condition::Compare(a), Condition::Compare(b)) => {
+            let same_direction = |a: &Option<Box<Expr>>, b: &Option<Box<Expr>>| match (a, b) {
+                (None, None) => true,
+                (Some(a), Some(b)) => same_task_value(a, b),
+                _ => false,
+            };
+            let same_measure = match (&a.measure, &b.measure) {
+                (Measure::Force { along: a, .. }, Measure::Force { along: b, .. }) => {
+                    same_direction(a, b)
+                }
+                (Measure::Torque { about: a, .. }, Measure::Torque { about: b, .. }) => {
+                    same_direction(a, b)
+                }
+                (a, b) => {
+                    std::mem::discriminant(a) == std::mem::discriminant(b)
+                        && !matches!(a, Measure::Force { .. } | Measure::Torque { .. })
+                }
+            };
+            same_measure && same_task_value(&a.value, &b.value)
+        }
+        (Condition::Ref(a), Condition::Ref(b)) => a.text == b.text,
+        (Condition::Not(a, _), Condition::Not(b, _)) => same_task_condition(a, b),
+        (Condition::And(a, _), Condition::And(b, _))
+        | (Condition::Or(a, _), Condition::Or(b, _)) => {
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b.iter())
+                    .all(|(a, b)| same_task_condition(a, b))
+        }
+        _ => false,
+    }
+}
+
 /// A literal direction must not be zero.
 fn check_direction(sink: &mut Sink, expr: &Expr, role: &dyn Display) -> bool {
     if let Expr::Vector(vector) = expr {
-        let [x, y, z] = vector.components;
-        if (x * x + y * y + z * z).sqrt() <= ZERO_DIRECTION {
+        if is_zero_direction(vector.components) {
             sink.push(
                 Problem::error(codes::DIRECTION, format!("{role} is a zero direction"))
                     .at(vector.span, "this vector has no direction")
@@ -413,7 +498,8 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
                 if !check_value(sink, scope, &comparison.value, expected, &role) {
                     return;
                 }
-                if is_magnitude(&comparison.measure) && quantity.value <= 0.0 {
+                let (not_positive, fractional) = number_class(quantity.value);
+                if is_magnitude(&comparison.measure) && not_positive {
                     sink.push(
                         Problem::error(
                             codes::THRESHOLD,
@@ -426,7 +512,7 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
                             expected.example()
                         )),
                     );
-                } else if expected == Type::Number && quantity.value.fract() != 0.0 {
+                } else if expected == Type::Number && fractional {
                     sink.push(
                         Problem::error(codes::TYPE, "a contact count is a whole number")
                             .at(quantity.span, "not a whole number")
@@ -458,7 +544,7 @@ pub fn check_condition(sink: &mut Sink, scope: Scope, condition: &Condition) {
 /// Checks a literal positive quantity (speeds, forces, lengths a skill takes).
 pub fn check_positive(sink: &mut Sink, expr: &Expr, ty: Type, role: &dyn Display) {
     if let (Expr::Quantity(quantity), Type::Scalar(dimension)) = (expr, ty) {
-        if quantity.value <= 0.0 {
+        if number_class(quantity.value).0 {
             sink.push(
                 Problem::error(codes::THRESHOLD, format!("{role} must be positive"))
                     .at(quantity.span, "not above zero")
