@@ -198,8 +198,21 @@ impl Analyzer {
         progress: &mut dyn FnMut(usize),
     ) -> Result<Vec<FrameAnalysis>, (usize, DofError)> {
         let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        let runs = cores.min(poses.len() / MINIMUM_RUN).max(1);
-        let length = poses.len().div_ceil(runs);
+        self.analyze_in_runs(poses, cores.min(poses.len() / MINIMUM_RUN), progress)
+    }
+
+    /// [`Analyzer::analyze_all`] with the poses split into `runs` runs (at least one), each on a
+    /// thread of its own but the first.
+    pub fn analyze_in_runs(
+        &mut self,
+        poses: &[Pose],
+        runs: usize,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Vec<FrameAnalysis>, (usize, DofError)> {
+        if poses.is_empty() {
+            return Ok(Vec::new());
+        }
+        let length = poses.len().div_ceil(runs.max(1));
         let done = AtomicUsize::new(0);
         let analyse =
             |analyzer: &mut Analyzer, first: usize, run: &[Pose], report: &mut dyn FnMut(usize)| {

@@ -169,8 +169,8 @@ fn tipped_from_an_edge_down_onto_its_face() {
 }
 
 #[test]
-fn frames_analysed_on_every_core_are_analysed_as_one_after_another() {
-    // A box tipping on the table and sliding, 6 000 poses: split over the cores, the analysis
+fn frames_analysed_in_runs_on_threads_are_analysed_as_one_after_another() {
+    // A box tipping on the table and sliding, 6 000 poses: split into runs, the analysis
     // must give each frame what the frames in order give it, the DOF indices of a relation
     // included (taken at the relation's first frame in the whole sequence, not in a core's run).
     let polyhedron = |mesh: &TriangleMesh| Polyhedron::from_mesh(mesh).expect("a closed solid");
@@ -198,8 +198,15 @@ fn frames_analysed_on_every_core_are_analysed_as_one_after_another() {
         .iter()
         .map(|pose| in_order.analyze(pose).expect("analysis"))
         .collect();
+    // Three runs whatever this machine's cores, so that the split is tested everywhere.
     let mut split = analyzer;
-    let all = split.analyze_all(&poses, &mut |_| {}).expect("analysis");
+    let all = split
+        .analyze_in_runs(&poses, 3, &mut |_| {})
+        .expect("analysis");
+    assert!(split
+        .analyze_all(&[], &mut |_| {})
+        .expect("none")
+        .is_empty());
     assert_eq!(all.len(), poses.len());
     let relations: std::collections::HashSet<_> =
         all.iter().map(|a| a.contacts.relation()).collect();

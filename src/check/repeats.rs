@@ -85,6 +85,10 @@ impl<T, const N: usize> Latest<T, N> {
         }
     }
 
+    fn iter(&self) -> std::slice::Iter<'_, T> {
+        self.recent.iter()
+    }
+
     fn insert(&mut self, item: T) {
         if self.recent.len() < N {
             self.recent.push(item);
@@ -120,7 +124,7 @@ impl<'t> CleanConditions<'t> {
     /// Whether `condition` is written as one found clean.
     pub fn contains(&self, condition: &Condition) -> bool {
         self.written(condition)
-            .is_some_and(|written| self.recent.recent.contains(&written))
+            .is_some_and(|written| self.recent.iter().any(|clean| *clean == written))
     }
 
     /// Remembers `condition` as found clean, in place of the oldest when there are
@@ -157,7 +161,6 @@ impl<'p> CleanCalls<'p> {
     /// Whether `call` is alike to one found clean.
     pub fn contains(&self, call: &Call) -> bool {
         self.recent
-            .recent
             .iter()
             .any(|clean| same_task_call(clean, call, self.text))
     }

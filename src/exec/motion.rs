@@ -546,15 +546,12 @@ impl Interpreter<'_> {
         let dt = self.arm.period();
         let motion = self.keeping_contacts(motion, context);
         let plan = Plan::new(&motion, &start.pose);
-        // Across a press that no kept contact pushes along, the part is steered to the
-        // target's declared position there (the axis the plan's basis puts third).
-        let steer = match steer_target(&motion, context) {
-            Some(target) => {
-                let axis = plan.command.linear_axes.column(2).into_owned();
-                Some((axis, self.across_goal(&axis, &start.pose, target)?))
-            }
-            None => None,
-        };
+        // Across a press that no kept contact pushes along, the part is steered into the
+        // target's region there (the axis the plan's basis puts third).
+        let steer = steer_target(&motion, context).map(|target| {
+            let axis = plan.command.linear_axes.column(2).into_owned();
+            (axis, self.across_goal(&axis, &start.pose, target))
+        });
         // A motion with nothing to do (a zero turn) is done at once.
         if !plan.has_linear && !plan.has_angular && motion.press.is_none() && motion.until.is_none()
         {
@@ -709,44 +706,31 @@ impl Interpreter<'_> {
     /// the target's region on the part's side. The declared position across a slide is only as
     /// good as the demonstration's tracking (3 mm off in the real recording); only where the
     /// target's contacts need it (a hole 0.5 mm wider than its peg) does it matter.
-    fn across_goal(
-        &mut self,
-        axis: &Vector,
-        start: &Pose,
-        target: &Target,
-    ) -> Result<f64, ExecError> {
+    fn across_goal(&self, axis: &Vector, start: &Pose, target: &Target) -> f64 {
         let declared = axis.dot(&target.pose.translation.vector);
         let offset = axis.dot(&start.translation.vector) - declared;
-        // The target's contacts (feature pairs) at its declared pose moved by `shift`: they
-        // stay while each contact point stays on its features.
-        let pairs = |shift: f64| {
+        // The target's contact relation at its declared pose moved by `shift`: it stays while
+        // each contact point stays on its features.
+        let relation = |shift: f64| {
             let mut pose = target.pose;
             pose.translation.vector += axis * shift;
-            let mut pairs: Vec<_> = self
-                .detect_at(&pose)
-                .contacts
-                .iter()
-                .map(contact::Contact::pair)
-                .collect();
-            pairs.sort_unstable();
-            pairs.dedup();
-            pairs
+            self.detect_at(&pose).relation()
         };
-        let declared_pairs = pairs(0.0);
-        let holds = |shift: f64| -> Result<bool, ExecError> { Ok(pairs(shift) == declared_pairs) };
-        if holds(2.0 * offset)? {
-            return Ok(declared + offset);
+        let declared_relation = relation(0.0);
+        let holds = |shift: f64| relation(shift) == declared_relation;
+        if holds(2.0 * offset) {
+            return declared + offset;
         }
         let (mut inside, mut outside) = (0.0, 2.0 * offset);
         for _ in 0..ACROSS_SEARCH_STEPS {
             let middle = 0.5 * (inside + outside);
-            if holds(middle)? {
+            if holds(middle) {
                 inside = middle;
             } else {
                 outside = middle;
             }
         }
-        Ok(declared + 0.5 * inside)
+        declared + 0.5 * inside
     }
 
     /// The contacts at `pose` (contact detection only: no correction, no indices).
