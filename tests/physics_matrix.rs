@@ -47,21 +47,26 @@ fn scratch() -> PathBuf {
 /// The real recording compiled at 3 mm (once per test process).
 fn compiled_recording() -> &'static Path {
     static PROGRAM: OnceLock<PathBuf> = OnceLock::new();
-    PROGRAM.get_or_init(|| {
-        let program = scratch().join("real.skill");
-        let output = Command::new(APO)
-            .args(["compile", "--tolerance", "3", "-o"])
-            .arg(&program)
-            .arg(recording())
-            .output()
-            .expect("apo compile starts");
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-        program
-    })
+    PROGRAM.get_or_init(|| compile(&recording(), &["--tolerance", "3"], "real"))
+}
+
+/// `source` compiled with `args` into the scratch directory's `name.skill`.
+fn compile(source: &Path, args: &[&str], name: &str) -> PathBuf {
+    let program = scratch().join(format!("{name}.skill"));
+    let output = Command::new(APO)
+        .arg("compile")
+        .args(args)
+        .arg("-o")
+        .arg(&program)
+        .arg(source)
+        .output()
+        .expect("apo compile starts");
+    assert!(
+        output.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    program
 }
 
 fn papers_program() -> PathBuf {
@@ -288,21 +293,19 @@ fn both_programs_run_unperturbed_on_the_simulator_with_friction_and_clearance() 
     }
 }
 
+/// The shipped example `name` compiled from its scene (no tolerance given).
+fn compiled_example(name: &str) -> PathBuf {
+    compile(
+        &root().join(format!("examples/{name}/scene.toml")),
+        &[],
+        name,
+    )
+}
+
 #[test]
 fn the_compiled_shipped_examples_run_on_the_simulator_with_friction_and_clearance() {
     for name in apo::synth::EXAMPLES {
-        let program = scratch().join(format!("{name}.skill"));
-        let output = Command::new(APO)
-            .args(["compile", "-o"])
-            .arg(&program)
-            .arg(root().join(format!("examples/{name}/scene.toml")))
-            .output()
-            .expect("apo compile starts");
-        assert!(
-            output.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        let program = compiled_example(name);
         // The t-slot's slide along the tower top tilts on the wrist under friction while its
         // stem is half over the slot: the slide must not take that for the end of its support.
         for mu in [0.3, 0.6] {
@@ -331,6 +334,27 @@ fn both_programs_run_unperturbed_on_the_mujoco_driver_at_friction_0_3_and_0_6() 
             run.join().expect("the runs pass");
         }
     });
+}
+
+#[test]
+fn the_compiled_shipped_examples_run_unperturbed_on_the_mujoco_driver_at_friction_0_3_and_0_6() {
+    // The tight square peg's slide drops off the hole's rim with its wrist ahead by what
+    // friction stored, onto the far rim: it passed its singular target where its support ended.
+    let programs: Vec<(&str, PathBuf)> = apo::synth::EXAMPLES
+        .iter()
+        .map(|name| (*name, compiled_example(name)))
+        .collect();
+    let runs: Vec<(&str, &Path, f64)> = programs
+        .iter()
+        .flat_map(|(name, program)| [0.3, 0.6].map(|mu| (*name, program.as_path(), mu)))
+        .collect();
+    let (successes, failures) = over_seeds(runs.len() as u64, |run| {
+        let (name, program, mu) = runs[run as usize - 1];
+        let (success, text) = on_mujoco(program, mu, None);
+        // The failure's first line names the run (`over_seeds` reports only that line).
+        (success, format!("{name} at μ {mu} failed: {text}"))
+    });
+    assert_eq!(successes, runs.len(), "{failures:#?}");
 }
 
 // ── the matrices, in `.ci/run` ─────────────────────────────────────────────────────────────────
@@ -372,6 +396,13 @@ fn mujoco_matrix(mu: f64, needed: u64) {
         mujoco_seeds(),
         needed,
         |seed| on_mujoco(&papers, mu, Some(seed)),
+    );
+    let tight = compiled_example("tight-square-peg");
+    assert_seeds(
+        &format!("MuJoCo μ {mu}: tight-square-peg"),
+        mujoco_seeds(),
+        needed,
+        |seed| on_mujoco(&tight, mu, Some(seed)),
     );
 }
 

@@ -62,8 +62,11 @@ pub(super) enum MotionEnd {
     /// Its `until` held, its position set-points were reached, or a turn stalled against the
     /// contact it was to make.
     Done,
-    /// A slide's pressed contact gave way: it reached the end of its support.
-    GaveWay,
+    /// A slide's pressed contact gave way: it reached the end of its support, at `supported`
+    /// (the last pose whose pressed points had not sunk), and has dropped off it since.
+    GaveWay {
+        supported: Pose,
+    },
     /// A turning press lost its contact (why, in words).
     Lost(String),
     /// It passed its target's declared pose (by how much, in words).
@@ -243,6 +246,9 @@ struct Watch {
     highest: f64,
     rises: VecDeque<(f64, f64)>,
     start: Pose,
+    /// The last pose at which a slide's pressed points had sunk less than a fifth of the
+    /// give-way distance (at least the arm's position error): where its support ended.
+    supported: Pose,
     /// The last `stall_window` of progress.
     window: VecDeque<Progress>,
     /// A turn ends when it stalls against the contact it makes.
@@ -322,6 +328,7 @@ impl Watch {
             highest: 0.0,
             rises: VecDeque::new(),
             start: *start,
+            supported: *start,
             window: VecDeque::new(),
             turn_makes_contact: rotating && motion.linear.is_none() && !awaited.is_empty(),
             // Only along contacts: a part that slides on past a new contact slides on the old.
@@ -385,12 +392,14 @@ impl Watch {
                     self.below_since = None;
                 }
             } else {
-                let sunk = points
-                    .iter()
-                    .map(|p| ((pose * p) - (self.start * p)).dot(dir))
-                    .fold(f64::NEG_INFINITY, f64::max);
+                let sunk = self.sunk(dir, points, pose);
                 if sunk > self.settings.give_way_distance {
-                    return Some(MotionEnd::GaveWay);
+                    return Some(MotionEnd::GaveWay {
+                        supported: self.supported,
+                    });
+                }
+                if sunk <= self.settings.give_way_distance / 5.0 {
+                    self.supported = *pose;
                 }
             }
         }
@@ -398,6 +407,22 @@ impl Watch {
             return Some(end);
         }
         self.stall(plan, measurement, progress)
+    }
+
+    /// How far the slide's pressed points have sunk along the press at `pose` (the deepest).
+    fn sunk(&self, dir: &Vector, points: &[Point], pose: &Pose) -> f64 {
+        points
+            .iter()
+            .map(|p| ((pose * p) - (self.start * p)).dot(dir))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Where a slide's support ended, if at `pose` its pressed points have sunk past it (its
+    /// `until`, the force along the press falling, holds as the part drops off an edge).
+    fn dropped_off(&self, pose: &Pose) -> Option<Pose> {
+        let (dir, points) = self.press.as_ref().filter(|_| !self.turning_press)?;
+        (self.sunk(dir, points, pose) > self.settings.give_way_distance / 5.0)
+            .then_some(self.supported)
     }
 
     /// Whether a velocity motion has passed its target's declared pose by the margin. A turn
@@ -630,10 +655,19 @@ impl Interpreter<'_> {
                 // A part that broke free of a stick springs towards the hand, faster than the
                 // motion: its state is where it comes to rest, not where it flies past.
                 let step = (measurement.pose.translation.vector - before.translation.vector).norm();
+                let dropped_off = watch.dropped_off(&measurement.pose);
                 if plan.has_linear && step > SPRINGING_FACTOR * plan.linear_speed * dt {
-                    return self.come_to_rest();
+                    let rest = self.come_to_rest()?;
+                    return Ok(match (rest, dropped_off) {
+                        (MotionEnd::Done, Some(supported)) => MotionEnd::GaveWay { supported },
+                        (rest, _) => rest,
+                    });
                 }
-                return Ok(MotionEnd::Done);
+                return Ok(
+                    dropped_off.map_or(MotionEnd::Done, |supported| MotionEnd::GaveWay {
+                        supported,
+                    }),
+                );
             }
             let progress = Progress {
                 time: elapsed,

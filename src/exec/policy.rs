@@ -258,6 +258,8 @@ impl Interpreter<'_> {
             }
         }
         let mut note = None;
+        // Where the last motion's support ended, if it gave way.
+        let mut support_end = None;
         for primitive in &primitives {
             match primitive {
                 Primitive::Abort(message) => {
@@ -272,8 +274,10 @@ impl Interpreter<'_> {
                         }
                     }
                     let motion = self.with_goals(motion)?;
+                    support_end = None;
                     match self.motion(&motion, &context)? {
-                        MotionEnd::Done | MotionEnd::GaveWay => {}
+                        MotionEnd::Done => {}
+                        MotionEnd::GaveWay { supported } => support_end = Some(supported),
                         MotionEnd::Lost(text) => {
                             note = Some(Note {
                                 code: codes::CONTACT_LOST,
@@ -299,15 +303,28 @@ impl Interpreter<'_> {
         };
         let pose = self.arm.measure()?.pose;
         let reached = self.program.geometry.signature(&pose)?;
-        Ok(if self.reached(&reached, &target.text) {
-            self.current = target.text.to_string();
-            Attempt::Done
-        } else {
-            Attempt::Mismatch {
-                reached: Box::new(reached),
-                note,
+        // A slide that gave way passed its target where its support ended; what the part
+        // touches as it drops off the edge (towards the hand, ahead by what friction stored
+        // in the wrist) is the next statement's start, not this one's end.
+        let expected = self.program.states.get(target.text.as_str());
+        let passed_at_support_end = match (support_end, expected) {
+            (Some(supported), Some(expected)) if !self.reached(&reached, &target.text) => {
+                let there = self.program.geometry.signature(&supported)?;
+                there.gave_way_through(&expected.signature, &self.program.geometry.comparison)
             }
-        })
+            _ => false,
+        };
+        Ok(
+            if passed_at_support_end || self.reached(&reached, &target.text) {
+                self.current = target.text.to_string();
+                Attempt::Done
+            } else {
+                Attempt::Mismatch {
+                    reached: Box::new(reached),
+                    note,
+                }
+            },
+        )
     }
 
     /// Whether the part at `pose` is in the running statement's target state.

@@ -242,10 +242,23 @@ impl StateSignature {
         source: &StateSignature,
         comparison: &Comparison,
     ) -> bool {
+        !self.matches(source, comparison) && self.beside_singular(singular, comparison)
+    }
+
+    /// Whether a slide whose support gave way after `self` (the last pose it stood on) passed
+    /// through the singular state `singular` there: giving way is its leaving the start state
+    /// (a part a few tenths smaller than its model drops off an edge the model still covers),
+    /// and where it stood it touched only `singular`'s planes, near its configuration.
+    pub fn gave_way_through(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
+        self.beside_singular(singular, comparison)
+    }
+
+    /// `singular` is singular, and `self` within the singular distance of its declared
+    /// configuration touches only its planes.
+    fn beside_singular(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
         let moved =
             (self.observed.translation.vector - singular.observed.translation.vector).norm();
         singular.is_singular()
-            && !self.matches(source, comparison)
             && moved <= comparison.singular_distance
             && self.near_singular(singular, comparison)
     }
