@@ -2,11 +2,12 @@
 //! `examples/peg_in_hole.skill`, unperturbed and from 20 start poses perturbed by up to 2 mm / 2°,
 //! on apo's simulator with friction and a held part 0.2 mm smaller than its model, and on the
 //! MuJoCo arm driver (`drivers/mujoco/`, rigid-body dynamics with Coulomb friction) over the
-//! remote-arm protocol. The open-loop replay of the demonstration runs beside them.
+//! remote-arm protocol (with the compiled tight square peg beside them there). The open-loop
+//! replay of the demonstration runs beside them. The shipped examples run unperturbed on both.
 //!
 //! The unperturbed runs are tests of `cargo test`; the 20-seed matrices take minutes and are
 //! `#[ignore]`d: `cargo test --release --test physics_matrix -- --ignored` runs them. A MuJoCo
-//! run takes about 14 s, so the 80 of its matrix take some ten minutes on two cores:
+//! run takes about 14 s, so the 120 of its matrix take some fifteen minutes on two cores:
 //! `APO_MUJOCO_SEEDS=N` runs seeds 1..=N instead of 20, with the thresholds in proportion
 //! (rounded up), which is what `.ci/run` does. Every run is a process of the `apo` binary, as a
 //! user would start it; two at a time.
@@ -381,7 +382,8 @@ fn on_the_simulator_both_programs_succeed_from_19_of_20_perturbed_starts_at_ever
     }
 }
 
-/// Both programs on the MuJoCo driver at friction `mu`: at least `needed` of 20 seeds each.
+/// Both programs and the tight square peg on the MuJoCo driver at friction `mu`: at least
+/// `needed` of 20 seeds each.
 fn mujoco_matrix(mu: f64, needed: u64) {
     let real = compiled_recording();
     assert_seeds(
@@ -408,12 +410,14 @@ fn mujoco_matrix(mu: f64, needed: u64) {
 
 #[test]
 #[ignore = "minutes: .ci/run runs it"]
-fn on_the_mujoco_driver_both_programs_succeed_from_19_of_20_perturbed_starts_at_friction_0_3() {
+fn on_the_mujoco_driver_both_programs_and_the_tight_peg_succeed_from_19_of_20_perturbed_starts_at_friction_0_3(
+) {
     mujoco_matrix(0.3, 19);
 }
 
 #[test]
 #[ignore = "minutes: .ci/run runs it"]
-fn on_the_mujoco_driver_both_programs_succeed_from_15_of_20_perturbed_starts_at_friction_0_6() {
+fn on_the_mujoco_driver_both_programs_and_the_tight_peg_succeed_from_15_of_20_perturbed_starts_at_friction_0_6(
+) {
     mujoco_matrix(0.6, 15);
 }
