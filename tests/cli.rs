@@ -488,7 +488,7 @@ fn dense_t_slot_compiles_without_a_repair(seed: &str) {
 
 /// `scene` compiled into `dir` (a scratch directory's name): the program's path.
 fn compiled(scene: &Path, dir: &str) -> PathBuf {
-    let program = scratch(dir).join("tight.skill");
+    let program = scratch(dir).join("program.skill");
     let out = apo(&[
         "compile",
         scene.to_str().expect("utf-8"),
@@ -559,6 +559,32 @@ fn the_tight_peg_started_off_the_holes_line_is_steered_into_it_along_the_rim() {
             printed.contains("final state `s7`"),
             "seed {seed}: {printed}"
         );
+    }
+}
+
+#[test]
+fn a_t_peg_that_settles_onto_the_tower_while_it_slides_has_not_reached_the_edge() {
+    // At μ 0.6, started 2 mm / 2° off, the T-peg lands on one corner with the pressed corner
+    // 0.5 mm above the tower top; turned back by the friction on the wrist as it slides, that
+    // corner settles onto the top, which counted as sinking 0.5 mm (its support giving way)
+    // while the stem was still over the tower (seeds 2, 4 and 10 failed so).
+    let scene = Path::new("examples/t-slot/scene.toml");
+    let program = compiled(scene, "t-slot-settling");
+    for seed in ["2", "4", "10"] {
+        let (success, _, printed) = run_outcomes(
+            &program,
+            &[
+                "--friction",
+                "0.6",
+                "--clearance",
+                "0.2",
+                "--perturb",
+                "2mm,2deg",
+                "--seed",
+                seed,
+            ],
+        );
+        assert!(success, "seed {seed}: {printed}");
     }
 }
 

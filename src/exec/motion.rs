@@ -230,11 +230,48 @@ struct Progress {
     turned: f64,
 }
 
+/// A point of the held part that a slide presses onto its support, and that support's plane
+/// (environment frame). It has sunk when it is deeper below the plane than it started: a
+/// vertex that started lifted off the support (the part tilted on the wrist) and settles onto
+/// it has not, and one a part smaller than its model starts below has not either.
+#[derive(Debug, Clone, Copy)]
+struct PressedPoint {
+    /// In the held frame.
+    held: Point,
+    support: Point,
+    /// Out of the support, against the press.
+    normal: Vector,
+    /// How deep below the plane it starts (at least 0).
+    start_depth: f64,
+}
+
+impl PressedPoint {
+    fn new(held: Point, support: Point, normal: Vector, start: &Pose) -> PressedPoint {
+        let mut point = PressedPoint {
+            held,
+            support,
+            normal,
+            start_depth: 0.0,
+        };
+        point.start_depth = point.depth(start).max(0.0);
+        point
+    }
+
+    /// How far below its support plane it is with the part at `pose`.
+    fn depth(&self, pose: &Pose) -> f64 {
+        (self.support - pose * self.held).dot(&self.normal)
+    }
+
+    fn sunk(&self, pose: &Pose) -> f64 {
+        self.depth(pose) - self.start_depth
+    }
+}
+
 /// The watches of one motion on what the arm measures.
 struct Watch {
     settings: ExecSettings,
-    /// The press direction (into the contacts) and the points pressed on (held frame).
-    press: Option<(Vector, Vec<Point>)>,
+    /// The press direction (into the contacts) and the points pressed on.
+    press: Option<(Vector, Vec<PressedPoint>)>,
     /// The press is a turning one (its contact must not be lost), not a slide's.
     turning_press: bool,
     /// The force along the press below which the contact counts as lost.
@@ -277,11 +314,12 @@ impl Watch {
             .as_ref()
             .map_or(Vec::new(), Cond::rising_force_thresholds);
         let press = motion.press.map(|(dir, _)| {
-            // The points pressed on: the start state's contacts that the press pushes into, in
-            // the held frame; of those, the held part's vertices when there are any (an edge's
-            // or a face's contact point slides over the part, and a part that tilts on the
-            // support dips where that point was carried); else the turn's centre or the origin.
-            let pushed: Vec<(Point, bool)> = context
+            // The points pressed on: the start state's contacts that the press pushes into, with
+            // their support planes; of those, the held part's vertices when there are any (an
+            // edge's or a face's contact point slides over the part, and a part that tilts on
+            // the support dips where that point was carried); else the turn's centre or the
+            // origin, on a plane across the press through where it starts.
+            let pushed: Vec<(PressedPoint, bool)> = context
                 .source
                 .iter()
                 .flat_map(|(contacts, pose)| {
@@ -290,13 +328,14 @@ impl Watch {
                         .filter(|c| c.normal.dot(&dir) < -1e-6)
                         .map(|c| {
                             let vertex = matches!(c.held_feature, contact::Feature::Vertex(_));
-                            (pose.inverse_transform_point(&c.point), vertex)
+                            let held = pose.inverse_transform_point(&c.point);
+                            (PressedPoint::new(held, c.point, *c.normal, start), vertex)
                         })
                         .collect::<Vec<_>>()
                 })
                 .collect();
             let any_vertex = pushed.iter().any(|(_, vertex)| *vertex);
-            let mut points: Vec<Point> = pushed
+            let mut points: Vec<PressedPoint> = pushed
                 .into_iter()
                 .filter(|(_, vertex)| *vertex || !any_vertex)
                 .map(|(p, _)| p)
@@ -306,7 +345,8 @@ impl Watch {
                     Some(Angular::Velocity { centre, .. } | Angular::Turn { centre, .. }) => centre,
                     None => Point::from(start.translation.vector),
                 };
-                points.push(start.inverse_transform_point(&centre));
+                let held = start.inverse_transform_point(&centre);
+                points.push(PressedPoint::new(held, centre, -dir, start));
             }
             (dir, points)
         });
@@ -392,7 +432,7 @@ impl Watch {
                     self.below_since = None;
                 }
             } else {
-                let sunk = self.sunk(dir, points, pose);
+                let sunk = Watch::sunk(points, pose);
                 if sunk > self.settings.give_way_distance {
                     return Some(MotionEnd::GaveWay {
                         supported: self.supported,
@@ -409,19 +449,19 @@ impl Watch {
         self.stall(plan, measurement, progress)
     }
 
-    /// How far the slide's pressed points have sunk along the press at `pose` (the deepest).
-    fn sunk(&self, dir: &Vector, points: &[Point], pose: &Pose) -> f64 {
+    /// How far the slide's pressed points have sunk below their supports at `pose` (the deepest).
+    fn sunk(points: &[PressedPoint], pose: &Pose) -> f64 {
         points
             .iter()
-            .map(|p| ((pose * p) - (self.start * p)).dot(dir))
+            .map(|p| p.sunk(pose))
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Where a slide's support ended, if at `pose` its pressed points have sunk past it (its
     /// `until`, the force along the press falling, holds as the part drops off an edge).
     fn dropped_off(&self, pose: &Pose) -> Option<Pose> {
-        let (dir, points) = self.press.as_ref().filter(|_| !self.turning_press)?;
-        (self.sunk(dir, points, pose) > self.settings.give_way_distance / 5.0)
+        let (_, points) = self.press.as_ref().filter(|_| !self.turning_press)?;
+        (Watch::sunk(points, pose) > self.settings.give_way_distance / 5.0)
             .then_some(self.supported)
     }
 
