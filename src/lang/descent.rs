@@ -475,7 +475,7 @@ impl<'t> Descent<'t> {
     fn ident(&mut self) -> Option<Name> {
         let start = self.pos;
         let span = self.word_span()?;
-        if is_reserved(&self.text[span.start..span.end]) {
+        if is_reserved(&self.bytes[span.start..span.end]) {
             self.pos = start;
             return self.fail();
         }
@@ -713,7 +713,8 @@ impl<'t> Descent<'t> {
         let start = self.pos;
         let value = self.number()?;
         self.ws();
-        let unit = self.attempt(Self::unit);
+        // `unit` consumes nothing when it fails: no attempt to give anything back.
+        let unit = self.unit();
         Some(Quantity {
             value,
             unit,
@@ -738,7 +739,7 @@ impl<'t> Descent<'t> {
             p.ws();
             p.close(b']')?;
             p.ws();
-            let unit = p.attempt(Self::unit);
+            let unit = p.unit();
             Some(VectorLit {
                 components,
                 unit,
@@ -762,7 +763,8 @@ impl<'t> Descent<'t> {
     /// `scalar = _{ quantity | ident }`.
     fn scalar(&mut self) -> Option<Expr> {
         match self.peek() {
-            Some(b'-' | b'0'..=b'9') => self.attempt(Self::quantity).map(Expr::Quantity),
+            // A quantity fails only at its number, which gives back what it read.
+            Some(b'-' | b'0'..=b'9') => self.quantity().map(Expr::Quantity),
             _ => self.ident().map(Expr::Ref),
         }
     }
@@ -827,7 +829,8 @@ impl<'t> Descent<'t> {
         let found = self.attempt(|p| {
             let item = item(p)?;
             p.ws();
-            let trailing = p.attempt(Self::comment);
+            // A comment consumes nothing when it fails: no attempt to give anything back.
+            let trailing = p.comment();
             p.ws();
             end(p)?;
             lines.line(item, trailing);
@@ -1074,11 +1077,6 @@ impl<'t> Descent<'t> {
 
     /// `kw_not*`: the start of each `not`, with the limit on their number.
     fn nots(&mut self) -> Vec<usize> {
-        // Most operands have no `not`: the repetition's first attempt would fail here.
-        if !self.is_keyword("not") {
-            self.failed_here();
-            return Vec::new();
-        }
         let mut nots = Vec::new();
         self.repeat(|p| {
             let start = p.pos;
@@ -1355,33 +1353,28 @@ impl<'t> Descent<'t> {
         let name = self.ident()?;
         self.ws();
         let mut first_arg = self.arguments.start();
+        // A failed argument is given back by the repetition's own mark (no attempt of its own).
         self.repeat(|p| {
-            p.attempt(|p| {
-                if p.is_keyword("until") {
-                    return p.fail();
-                }
-                let arg_start = p.pos;
-                let name = p.word()?;
-                p.ws();
-                let value = p.value()?;
-                Some(Arg {
-                    name,
-                    value,
-                    span: p.span_from(arg_start),
-                })
-            })
-            .map(|arg| p.arguments.push(&mut first_arg, arg))
-            .is_some()
+            p.arg()
+                .map(|arg| p.arguments.push(&mut first_arg, arg))
+                .is_some()
         });
         let args = self.arguments.since(first_arg);
         self.ws();
+        // A word consumes nothing when it fails: no attempt to give anything back.
         let flag = if self.is_keyword("until") {
             None
         } else {
-            self.attempt(Self::word)
+            self.word()
         };
         self.ws();
-        let until = self.attempt(Self::until);
+        // Most calls without an `until` are told by their next byte, without an attempt.
+        let until = if self.peek() == Some(b'u') {
+            self.attempt(Self::until)
+        } else {
+            self.failed_here();
+            None
+        };
         self.ws();
         let target = self.arrow();
         Some(Call {
@@ -1390,6 +1383,23 @@ impl<'t> Descent<'t> {
             flag,
             until,
             target,
+            span: self.span_from(start),
+        })
+    }
+
+    /// `named_arg = { !kw_until ~ word ~ value }`; what it consumed is given back by the caller
+    /// when it fails.
+    fn arg(&mut self) -> Option<Arg> {
+        if self.is_keyword("until") {
+            return self.fail();
+        }
+        let start = self.pos;
+        let name = self.word()?;
+        self.ws();
+        let value = self.value()?;
+        Some(Arg {
+            name,
+            value,
             span: self.span_from(start),
         })
     }
@@ -1585,6 +1595,12 @@ impl<'t> Descent<'t> {
 
     /// `kw_not* ~ ATOM` (`cond_not`, `pred_not`).
     fn logic_not<L: Logic>(&mut self) -> Option<L> {
+        // Most operands have no `not`: the atom alone, without the `not`s' vector and loop.
+        if !self.is_keyword("not") {
+            self.failed_here();
+            self.ws();
+            return L::atom(self);
+        }
         let nots = self.nots();
         self.ws();
         let mut inner = L::atom(self)?;
@@ -1671,6 +1687,11 @@ impl<'t> Descent<'t> {
     /// `(kw_along ~ vec_expr)?` after `force`, `(kw_about ~ vec_expr)?` after `torque`.
     fn measured_direction(&mut self, word: &str) -> Option<Box<Expr>> {
         self.ws();
+        // Most measures have no direction: the attempt would fail at the keyword.
+        if !self.is_keyword(word) {
+            self.failed_here();
+            return None;
+        }
         self.attempt(|p| {
             p.keyword(word)?;
             p.ws();

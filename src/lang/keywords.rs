@@ -129,8 +129,8 @@ const RESERVED_LENGTHS: [u32; 26] = {
 /// this of every name, so the reserved words are indexed by their first letter (and, before
 /// that, their lengths by it).
 #[inline]
-pub fn is_reserved(word: &str) -> bool {
-    let length_reserved = match word.as_bytes().first() {
+pub fn is_reserved(word: &[u8]) -> bool {
+    let length_reserved = match word.first() {
         Some(first @ b'a'..=b'z') => {
             let lengths = RESERVED_LENGTHS[usize::from(first - b'a')];
             word.len() < 32 && lengths & (1 << word.len()) != 0
@@ -141,7 +141,7 @@ pub fn is_reserved(word: &str) -> bool {
 }
 
 /// [`is_reserved`] for a word of a reserved word's first letter and length.
-fn is_reserved_word(word: &str) -> bool {
+fn is_reserved_word(word: &[u8]) -> bool {
     static BY_LETTER: OnceLock<[Vec<&'static str>; 26]> = OnceLock::new();
     let index = BY_LETTER.get_or_init(|| {
         let mut index: [Vec<&'static str>; 26] = Default::default();
@@ -150,8 +150,10 @@ fn is_reserved_word(word: &str) -> bool {
         }
         index
     });
-    match word.as_bytes().first() {
-        Some(first @ b'a'..=b'z') => index[usize::from(first - b'a')].contains(&word),
+    match word.first() {
+        Some(first @ b'a'..=b'z') => index[usize::from(first - b'a')]
+            .iter()
+            .any(|reserved| reserved.as_bytes() == word),
         _ => false,
     }
 }
@@ -184,13 +186,13 @@ mod tests {
         }
         for keyword in KEYWORDS {
             assert_eq!(
-                is_reserved(keyword.word),
+                is_reserved(keyword.word.as_bytes()),
                 keyword.reserved,
                 "{}",
                 keyword.word
             );
         }
-        assert!(!is_reserved("states") && !is_reserved("Scene") && !is_reserved(""));
+        assert!(!is_reserved(b"states") && !is_reserved(b"Scene") && !is_reserved(b""));
         assert_eq!(
             declarations().collect::<Vec<_>>(),
             ["scene", "hold", "state", "skill", "task"]
