@@ -2,12 +2,14 @@
 //! effective `until` condition compared with the task's guards, statements that can never run,
 //! and the DOF replay (docs/language.md) (contracts evaluated on the source and target states).
 
+use std::borrow::Borrow;
 use std::rc::Rc;
 
 use crate::geom::{na, Pose, Vector};
 use crate::lang::ast::*;
 use crate::lang::diagnostic::{codes, Problem};
 use crate::lang::format::{format_condition, format_predicate};
+use crate::lang::small_string::SmallString;
 use crate::lang::units::Dimension;
 
 use super::contracts::{self, describe_indices, num, NamedFacts, Values};
@@ -34,15 +36,21 @@ struct Resolved<'a> {
 }
 
 impl<'a> Binding<'a> {
-    fn value_of(&self, param: &str) -> Option<Resolved<'a>> {
-        if let Some(arg) = self.call.args.iter().find(|arg| arg.name.text == param) {
+    /// The value of the parameter `param`: the call's argument, or the skill's default. (A
+    /// name of the program, a `SmallString`, compares in a few word compares, not `memcmp`.)
+    fn value_of<P>(&self, param: &P) -> Option<Resolved<'a>>
+    where
+        P: ?Sized + Borrow<str>,
+        SmallString: PartialEq<P>,
+    {
+        if let Some(arg) = self.call.args.iter().find(|arg| arg.name.text == *param) {
             return Some(Resolved {
                 expr: &arg.value,
                 in_call: true,
             });
         }
         self.skill
-            .param(param)?
+            .param(param.borrow())?
             .default
             .as_ref()
             .map(|expr| Resolved {
@@ -466,19 +474,23 @@ const REMEMBERED_CONTRACTS: usize = 16;
 const KEYED_VALUES: usize = 4;
 
 /// All that a call's contracts read: its skill, its states (whose facts are the replay's,
-/// by name), the values of the parameters [`contracts::Inputs`] lists (their bits) and its
-/// flags (a bit each).
+/// by name, compared as written: in a few word compares), the values of the parameters
+/// [`contracts::Inputs`] lists (their bits) and its flags (a bit each).
 #[derive(PartialEq)]
 struct ContractsKey<'a> {
     skill: *const SkillInfo,
-    source: &'a str,
-    target: Option<&'a str>,
+    source: &'a SmallString,
+    target: Option<&'a SmallString>,
     vectors: [Option<[u64; 3]>; KEYED_VALUES],
     flags: u64,
 }
 
 impl<'a> ContractsKey<'a> {
-    fn of(binding: &Binding<'a>, source: &'a str, target: Option<&'a str>) -> Option<Self> {
+    fn of(
+        binding: &Binding<'a>,
+        source: &'a SmallString,
+        target: Option<&'a SmallString>,
+    ) -> Option<Self> {
         let inputs = &binding.skill.contract_inputs;
         if inputs.vectors.len() > KEYED_VALUES || inputs.flags.len() > 64 {
             return None;
@@ -818,7 +830,7 @@ impl<'a, 's, 'g> Replay<'a, 's, 'g> {
         if self.geometry.is_none() || binding.skill.decl.contracts.lines.is_empty() {
             return;
         }
-        let key = ContractsKey::of(binding, &source.text, target.map(|t| t.text.as_str()));
+        let key = ContractsKey::of(binding, &source.text, target.map(|t| &t.text));
         if key
             .as_ref()
             .is_some_and(|key| self.clean_contracts.contains(key))

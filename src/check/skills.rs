@@ -148,7 +148,8 @@ pub fn stdlib() -> &'static Stdlib {
 pub struct Registry<'a> {
     /// Each name's position in `names` and `skills`.
     by_name: NameMap<&'a str, usize>,
-    names: Vec<&'a str>,
+    /// As written in the skills' declarations: compared in a few word compares, not `memcmp`.
+    names: Vec<&'a SmallString>,
     /// The skills of `names`, in its order.
     skills: Vec<&'a SkillInfo>,
     /// The latest two skills found (their positions in `skills`), newest first: a task's calls
@@ -167,7 +168,7 @@ impl<'a> Registry<'a> {
                 Some(&position) => found[position] = skill,
                 None => {
                     by_name.insert(skill.name.as_str(), names.len());
-                    names.push(skill.name.as_str());
+                    names.push(&skill.decl.name.text);
                     found.push(skill);
                 }
             }
@@ -179,18 +180,26 @@ impl<'a> Registry<'a> {
             recent: Cell::new([None, None]),
         }
     }
-    pub fn get(&self, name: &str) -> Option<&'a SkillInfo> {
-        let recent = self.recent.get();
-        let named = |position: Option<usize>| position.filter(|&p| self.names[p] == name);
-        if let Some(position) = named(recent[0]) {
-            return Some(self.skills[position]);
+    /// The skills' names, in their order.
+    pub fn names(&self) -> impl Iterator<Item = &'a str> + '_ {
+        self.names.iter().map(|name| name.as_str())
+    }
+    pub fn get(&self, name: &SmallString) -> Option<&'a SkillInfo> {
+        let [newest, older] = self.recent.get();
+        // Plain tests, not `Option::filter`, which was not inlined (a call each).
+        if let Some(position) = newest {
+            if self.names[position] == name {
+                return Some(self.skills[position]);
+            }
         }
-        if let Some(position) = named(recent[1]) {
-            self.recent.set([recent[1], recent[0]]);
-            return Some(self.skills[position]);
+        if let Some(position) = older {
+            if self.names[position] == name {
+                self.recent.set([older, newest]);
+                return Some(self.skills[position]);
+            }
         }
-        let position = *self.by_name.get(name)?;
-        self.recent.set([Some(position), recent[0]]);
+        let position = *self.by_name.get(name.as_str())?;
+        self.recent.set([Some(position), newest]);
         Some(self.skills[position])
     }
 }
@@ -402,11 +411,11 @@ pub fn check_call<'a>(
             Problem::error(codes::NAME, format!("unknown skill `{}`", call.name.text))
                 .at(call.name.span, "no skill of this name")
                 .help(
-                    match did_you_mean(&call.name.text, context.registry.names.iter().copied()) {
+                    match did_you_mean(&call.name.text, context.registry.names()) {
                         Some(close) => format!("did you mean `{close}`?"),
                         None => format!(
                             "the skills are {}; or define `skill {}(…)`",
-                            context.registry.names.join(", "),
+                            context.registry.names().collect::<Vec<_>>().join(", "),
                             call.name.text
                         ),
                     },
