@@ -1573,11 +1573,12 @@ impl<'t> Descent<'t> {
         let mut alone = Some(first);
         let mut gathering = None;
         self.repeat(|p| {
-            let Some(next) = p.attempt(|p| {
-                p.keyword(keyword)?;
+            // A failed operand is given back by the repetition's own mark (no attempt of its own).
+            let next = p.keyword(keyword).and_then(|()| {
                 p.ws();
                 operand(p)
-            }) else {
+            });
+            let Some(next) = next else {
                 return false;
             };
             if let Some(first) = alone.take() {
