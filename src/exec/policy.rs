@@ -310,7 +310,7 @@ impl Interpreter<'_> {
         let passed_at_support_end = match (support_end, expected) {
             (Some(supported), Some(expected)) if !self.reached(&reached, &target.text) => {
                 let there = self.program.geometry.signature(&supported)?;
-                there.gave_way_through(&expected.signature, &self.program.geometry.comparison)
+                there.beside_singular(&expected.signature, &self.program.geometry.comparison)
             }
             _ => false,
         };

@@ -245,17 +245,12 @@ impl StateSignature {
         !self.matches(source, comparison) && self.beside_singular(singular, comparison)
     }
 
-    /// Whether a slide whose support gave way after `self` (the last pose it stood on) passed
-    /// through the singular state `singular` there: giving way is its leaving the start state
-    /// (a part a few tenths smaller than its model drops off an edge the model still covers),
-    /// and where it stood it touched only `singular`'s planes, near its configuration.
-    pub fn gave_way_through(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
-        self.beside_singular(singular, comparison)
-    }
-
-    /// `singular` is singular, and `self` within the singular distance of its declared
-    /// configuration touches only its planes.
-    fn beside_singular(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
+    /// Whether `singular` is singular and `self`, within the singular distance and angle of
+    /// its declared configuration, touches only its planes (or nothing). Where a slide last
+    /// stood on its support, this is its passing through `singular`: giving way is its leaving
+    /// the start state (a part a few tenths smaller than its model drops off an edge the model
+    /// still covers).
+    pub fn beside_singular(&self, singular: &StateSignature, comparison: &Comparison) -> bool {
         let moved =
             (self.observed.translation.vector - singular.observed.translation.vector).norm();
         singular.is_singular()
