@@ -549,17 +549,32 @@ fn the_tight_peg_started_off_the_holes_line_is_steered_into_it_along_the_rim() {
     // drops in.
     let scene = Path::new("examples/tight-square-peg/scene.toml");
     let program = compiled(scene, "tight-peg-perturbed");
-    for seed in ["2", "3", "5"] {
-        let (success, _, printed) = run_outcomes(
-            &program,
-            &["--friction", "0.3", "--perturb", "2mm,2deg", "--seed", seed],
-        );
-        assert!(success, "seed {seed}: {printed}");
+    for (seed, printed) in succeeding_perturbed_runs(&program, &["--friction", "0.3"], &[2, 3, 5]) {
         assert!(
             printed.contains("final state `s7`"),
             "seed {seed}: {printed}"
         );
     }
+}
+
+/// `apo run program options… --perturb 2mm,2deg --seed N` for each of `seeds`, each asserted to
+/// succeed: the seeds and what each printed.
+fn succeeding_perturbed_runs(
+    program: &Path,
+    options: &[&str],
+    seeds: &[u64],
+) -> Vec<(u64, String)> {
+    seeds
+        .iter()
+        .map(|&seed| {
+            let seed_text = seed.to_string();
+            let mut args = options.to_vec();
+            args.extend(["--perturb", "2mm,2deg", "--seed", &seed_text]);
+            let (success, _, printed) = run_outcomes(program, &args);
+            assert!(success, "seed {seed}: {printed}");
+            (seed, printed)
+        })
+        .collect()
 }
 
 #[test]
@@ -570,22 +585,8 @@ fn a_t_peg_that_settles_onto_the_tower_while_it_slides_has_not_reached_the_edge(
     // while the stem was still over the tower (seeds 2, 4 and 10 failed so).
     let scene = Path::new("examples/t-slot/scene.toml");
     let program = compiled(scene, "t-slot-settling");
-    for seed in ["2", "4", "10"] {
-        let (success, _, printed) = run_outcomes(
-            &program,
-            &[
-                "--friction",
-                "0.6",
-                "--clearance",
-                "0.2",
-                "--perturb",
-                "2mm,2deg",
-                "--seed",
-                seed,
-            ],
-        );
-        assert!(success, "seed {seed}: {printed}");
-    }
+    let options = ["--friction", "0.6", "--clearance", "0.2"];
+    succeeding_perturbed_runs(&program, &options, &[2, 4, 10]);
 }
 
 #[test]

@@ -307,24 +307,23 @@ impl Interpreter<'_> {
         // touches as it drops off the edge (towards the hand, ahead by what friction stored
         // in the wrist) is the next statement's start, not this one's end.
         let expected = self.program.states.get(target.text.as_str());
-        let passed_at_support_end = match (support_end, expected) {
-            (Some(supported), Some(expected)) if !self.reached(&reached, &target.text) => {
-                let there = self.program.geometry.signature(&supported)?;
-                there.beside_singular(&expected.signature, &self.program.geometry.comparison)
-            }
-            _ => false,
-        };
-        Ok(
-            if passed_at_support_end || self.reached(&reached, &target.text) {
-                self.current = target.text.to_string();
-                Attempt::Done
-            } else {
-                Attempt::Mismatch {
-                    reached: Box::new(reached),
-                    note,
+        let arrived = self.reached(&reached, &target.text)
+            || match (support_end, expected) {
+                (Some(supported), Some(expected)) => {
+                    let there = self.program.geometry.signature(&supported)?;
+                    there.beside_singular(&expected.signature, &self.program.geometry.comparison)
                 }
-            },
-        )
+                _ => false,
+            };
+        Ok(if arrived {
+            self.current = target.text.to_string();
+            Attempt::Done
+        } else {
+            Attempt::Mismatch {
+                reached: Box::new(reached),
+                note,
+            }
+        })
     }
 
     /// Whether the part at `pose` is in the running statement's target state.
