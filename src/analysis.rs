@@ -399,6 +399,8 @@ pub struct ToleranceChoice {
     pub value: f64,
     pub source: ToleranceSource,
     pub penetration: crate::observe::noise::Penetration,
+    /// How the poses were averaged before the penetration was measured and the frames analysed.
+    pub smoothing: crate::observe::smoothing::Smoothing,
 }
 
 impl ToleranceChoice {
@@ -418,7 +420,7 @@ impl ToleranceChoice {
             )
         };
         let value = round(self.value);
-        match self.source {
+        let line = match self.source {
             ToleranceSource::Given => format!(
                 "tolerance {value} {unit}, as given (the deepest penetration of the raw poses: {shown})"
             ),
@@ -431,6 +433,10 @@ impl ToleranceChoice {
             ToleranceSource::Estimated => format!(
                 "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the raw poses ({shown})"
             ),
+        };
+        match self.smoothing.describe() {
+            Some(smoothing) => format!("{line}; {smoothing}"),
+            None => line,
         }
     }
 
@@ -470,6 +476,7 @@ impl ToleranceChoice {
                 "penetrating_frames": p.penetrating,
                 "frames": p.frames,
             },
+            "smoothing_window": self.smoothing.window,
         })
     }
 }
@@ -507,7 +514,8 @@ impl Scene {
     /// Loads a demonstration and builds its polyhedra, with the tolerance of
     /// [`Scene::load_estimating`] (the recording's penetration measured only when it sets it).
     pub fn load(path: &std::path::Path, tolerance: Option<f64>) -> Result<Scene, AnalysisError> {
-        let demonstration = crate::observe::load(path)?;
+        let mut demonstration = crate::observe::load(path)?;
+        crate::observe::smoothing::smooth(&mut demonstration);
         match tolerance.or(demonstration.tolerance) {
             Some(tolerance) => {
                 let (held, environment) = polyhedra(&demonstration)?;
@@ -530,9 +538,10 @@ impl Scene {
 
     /// [`Scene::load_estimating`] for a demonstration already in memory.
     pub fn from_demonstration(
-        demonstration: crate::observe::Demonstration,
+        mut demonstration: crate::observe::Demonstration,
         tolerance: Option<f64>,
     ) -> Result<(Scene, ToleranceChoice), AnalysisError> {
+        let smoothing = crate::observe::smoothing::smooth(&mut demonstration);
         // The models as polyhedra first: a model that is no solid is reported as such.
         let (held, environment) = polyhedra(&demonstration)?;
         let penetration = crate::observe::noise::penetration(&demonstration)
@@ -550,6 +559,7 @@ impl Scene {
             value,
             source,
             penetration,
+            smoothing,
         };
         let scene = Scene::assemble(demonstration, held, environment, value)?;
         Ok((scene, choice))

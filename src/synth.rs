@@ -391,8 +391,10 @@ impl Synthetic {
             crate::geom::Polyhedron::from_mesh(&self.environment)?,
             crate::contact::ContactSettings::new(self.tolerance),
         );
+        let mut demonstration = self.demonstration(noise, seed);
+        crate::observe::smoothing::smooth(&mut demonstration);
         Ok(crate::analysis::Scene {
-            demonstration: self.demonstration(noise, seed),
+            demonstration,
             analyzer,
         })
     }

@@ -201,15 +201,14 @@ fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements_
     let (output, json, statements) = compile(&dir, &scene, HOLD);
     assert_statements(&statements, &PAPERS_SEVEN);
 
-    // Scene 31 (the peg at the slot's mouth, one side only) alternates among relations none of
-    // which wins the persistence over the others: it is merged, and said so. Scene 32 is a
-    // state of its own at 300 frames, and `apo check` rejects its indices: it is merged too.
+    // Averaged over its noise window, scene 31 (the peg at the slot's mouth, one side only) and
+    // scene 32 are each a state of their own at 300 frames, and `apo check` rejects both: each
+    // is merged into its neighbour, and said so.
     let repairs: Vec<&str> = output
         .stdout
         .lines()
         .filter(|l| l.trim_start().starts_with("repair: merged"))
         .collect();
-    assert_eq!(repairs.len(), 1, "{}", output.stdout);
     let scene_of = |first: usize| (first - 1) / HOLD + 1;
     let first_frame = |line: &str| -> usize {
         line.split("frames ")
@@ -218,7 +217,13 @@ fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements_
             .and_then(|n| n.parse().ok())
             .expect("a frame range")
     };
-    assert_eq!(scene_of(first_frame(repairs[0])), 32, "{repairs:?}");
+    let repaired: Vec<usize> = repairs.iter().map(|r| scene_of(first_frame(r))).collect();
+    assert_eq!(repaired, [31, 32], "{}", output.stdout);
+    assert!(
+        output.stdout.contains("the poses averaged over 64 frames"),
+        "{}",
+        output.stdout
+    );
     let merges = json["merged"].as_array().expect("merges");
     let with = |text: &str| {
         merges
@@ -228,15 +233,8 @@ fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements_
     };
     assert_eq!(
         with("to repair the program").len(),
-        1,
-        "the report records the repair"
-    );
-    let alternating = with("alternating with other relations");
-    assert!(
-        alternating.iter().any(|m| m["frames"][0]
-            .as_u64()
-            .is_some_and(|f| scene_of(f as usize) == 31)),
-        "{alternating:?}"
+        2,
+        "the report records the repairs"
     );
     // Scene 30 (the turning peg, a singular contact appearing in some of its frames) is
     // explained by the contacts of its neighbours, and the report says so.

@@ -41,6 +41,7 @@ mod motive;
 pub mod noise;
 mod pose_list;
 mod scene;
+pub mod smoothing;
 mod text;
 mod trajectory;
 
