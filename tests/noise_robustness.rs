@@ -96,6 +96,31 @@ fn with_the_tolerance_estimated_from_the_recording_every_seed_is_right_up_to_one
 }
 
 #[test]
+fn a_dense_stream_is_right_from_one_to_three_millimetres_with_its_tolerance_estimated() {
+    // At 360 Hz the deepest of thousands of noisy frames set the estimate past the square
+    // peg's 5 mm clearance (0/20 at 1 mm); averaged over the frames within which the stream
+    // shows noise rather than motion, it stays near its sparse value.
+    for name in ["square-peg", "t-slot"] {
+        let truth = statements(name, Noise::NONE, 0);
+        let sparse = synthetic(name).expect("example");
+        let duration = (sparse.truth.len() - 1) as f64 * sparse.period;
+        let dense = sparse.resampled((duration * 360.0).round() as usize + 1);
+        for (mm, deg) in [(1.0, 0.5), (3.0, 1.5)] {
+            for seed in 1..=3 {
+                let (mut scene, choice) = dense
+                    .scene_estimating(Noise::new(mm, deg), seed)
+                    .expect("scene");
+                let got = recognize(&mut scene, &RecognizerSettings::default())
+                    .expect("recognition")
+                    .statements();
+                assert_eq!(got, truth, "{name} at {mm} mm, seed {seed}: {choice:?}");
+                assert!(choice.smoothing.window > 1, "{name} at {mm} mm: {choice:?}");
+            }
+        }
+    }
+}
+
+#[test]
 fn a_touch_the_motion_turns_back_from_is_a_state_however_brief() {
     // Without noise the estimate is its 0.1 mm floor, and the square peg's far bottom edge
     // meets the far wall in a single frame before the peg rises along it: shorter than the
