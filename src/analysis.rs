@@ -420,18 +420,19 @@ impl ToleranceChoice {
             )
         };
         let value = round(self.value);
+        let poses = self.smoothing.poses();
         let line = match self.source {
             ToleranceSource::Given => format!(
-                "tolerance {value} {unit}, as given (the deepest penetration of the raw poses: {shown})"
+                "tolerance {value} {unit}, as given (the deepest penetration of the {poses}: {shown})"
             ),
             ToleranceSource::Scene => format!(
-                "tolerance {value} {unit}, the scene's (the deepest penetration of the raw poses: {shown})"
+                "tolerance {value} {unit}, the scene's (the deepest penetration of the {poses}: {shown})"
             ),
             ToleranceSource::Estimated if p.penetrating == 0 => {
                 format!("tolerance {value} {unit}, estimated: the least apo takes, as {shown}")
             }
             ToleranceSource::Estimated => format!(
-                "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the raw poses ({shown})"
+                "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the {poses} ({shown})"
             ),
         };
         match self.smoothing.describe() {
@@ -447,8 +448,9 @@ impl ToleranceChoice {
         (self.source != ToleranceSource::Estimated && self.value < p.depth).then(|| {
             (
                 format!(
-                    "the tolerance {} {unit} is smaller than the deepest penetration the raw poses show ({} {unit} at frame {})",
+                    "the tolerance {} {unit} is smaller than the deepest penetration the {} show ({} {unit} at frame {})",
                     round(self.value),
+                    self.smoothing.poses(),
                     round(p.depth),
                     p.frame
                 ),

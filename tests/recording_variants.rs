@@ -220,7 +220,9 @@ fn a_dense_stream_of_the_real_recording_compiles_to_the_papers_seven_statements_
     let repaired: Vec<usize> = repairs.iter().map(|r| scene_of(first_frame(r))).collect();
     assert_eq!(repaired, [31, 32], "{}", output.stdout);
     assert!(
-        output.stdout.contains("the poses averaged over 64 frames"),
+        output
+            .stdout
+            .contains("the deepest penetration of the poses averaged over 64 frames"),
         "{}",
         output.stdout
     );

@@ -40,11 +40,19 @@ impl Smoothing {
     /// The poses as recorded.
     pub const NONE: Smoothing = Smoothing { window: 1 };
 
+    /// What the penetration was measured on: "raw poses", or "poses averaged over N frames".
+    pub fn poses(&self) -> String {
+        match self.window {
+            1 => "raw poses".to_string(),
+            window => format!("poses averaged over {window} frames"),
+        }
+    }
+
     /// One clause for the tolerance line, or `None` when nothing was averaged.
     pub fn describe(&self) -> Option<String> {
         (self.window > 1).then(|| {
             format!(
-                "the poses averaged over {} frames, within which the stream shows tracking noise rather than motion",
+                "averaged because over {} frames the stream shows tracking noise rather than motion",
                 self.window
             )
         })
