@@ -40,6 +40,8 @@ pub struct Analyzer {
     held: Polyhedron,
     environment: Polyhedron,
     settings: ContactSettings,
+    /// The environment's part of detection, the same for every frame.
+    environment_geometry: contact::EnvironmentGeometry,
     limits: CorrectionLimits,
     cache: HashMap<ContactRelation, DofIndices>,
 }
@@ -47,6 +49,7 @@ pub struct Analyzer {
 impl Analyzer {
     pub fn new(held: Polyhedron, environment: Polyhedron, settings: ContactSettings) -> Analyzer {
         Analyzer {
+            environment_geometry: contact::EnvironmentGeometry::new(&environment, &settings),
             held,
             environment,
             limits: CorrectionLimits::for_tolerance(settings.tolerance),
@@ -304,7 +307,13 @@ impl Analyzer {
         pose: &Pose,
         excluded: &HashSet<(ContactKind, Feature, Feature)>,
     ) -> ContactSet {
-        let mut set = contact::detect(&self.held, &self.environment, pose, &self.settings);
+        let mut set = contact::detect_prepared(
+            &self.held,
+            &self.environment,
+            &self.environment_geometry,
+            pose,
+            &self.settings,
+        );
         set.retain(|c| !excluded.contains(&c.pair()));
         set
     }

@@ -6,9 +6,7 @@ use std::collections::HashSet;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 
-use super::features::{
-    edge_crossing, in_normal_cone, point_line, EdgeCrossing, EdgeGeometry, PlacedHeld,
-};
+use super::features::{edge_crossing, in_normal_cone, EdgeCrossing, EdgeGeometry, PlacedHeld};
 use super::{
     Contact, ContactKind, ContactSet, ContactSettings, Feature, SingularGroup, SingularKind,
 };
@@ -29,8 +27,74 @@ pub fn detect(
     pose: &Pose,
     settings: &ContactSettings,
 ) -> ContactSet {
+    detect_prepared(
+        held,
+        env,
+        &EnvironmentGeometry::new(env, settings),
+        pose,
+        settings,
+    )
+}
+
+/// [`detect`] with the environment's geometry worked out beforehand (by
+/// [`EnvironmentGeometry::new`] for `env` and `settings`), for many poses of one scene.
+pub fn detect_prepared(
+    held: &Polyhedron,
+    env: &Polyhedron,
+    geometry: &EnvironmentGeometry,
+    pose: &Pose,
+    settings: &ContactSettings,
+) -> ContactSet {
+    debug_assert!(geometry.edges.len() == env.edges.len() && geometry.reach == settings.reach());
     let placed = PlacedHeld::new(held, pose);
-    Detector::new(&placed, env, settings).run()
+    Detector::new(&placed, env, geometry, settings).run()
+}
+
+/// What detection needs of the environment that is the same at every pose of the held body:
+/// its edges' geometry and the bounding boxes, loosened by the detection's reach.
+#[derive(Debug, Clone)]
+pub struct EnvironmentGeometry {
+    edges: Vec<EdgeGeometry>,
+    cone_axes: Vec<Option<Vector>>,
+    /// Each convex edge's box, loosened by the reach (`None` for a concave edge: no EE contact).
+    convex_edge_boxes: Vec<Option<Aabb>>,
+    bounds: Aabb,
+    reach: f64,
+}
+
+impl EnvironmentGeometry {
+    pub fn new(env: &Polyhedron, settings: &ContactSettings) -> EnvironmentGeometry {
+        let reach = settings.reach();
+        let edges: Vec<EdgeGeometry> = (0..env.edges.len())
+            .map(|e| EdgeGeometry::of_environment(env, e))
+            .collect();
+        EnvironmentGeometry {
+            cone_axes: edges.iter().map(EdgeGeometry::cone_axis).collect(),
+            convex_edge_boxes: env
+                .edges
+                .iter()
+                .zip(&edges)
+                .map(|(edge, g)| {
+                    edge.convex
+                        .then(|| Aabb::from_points_ref([&g.start, &g.end]).loosened(reach))
+                })
+                .collect(),
+            edges,
+            bounds: Aabb::from_points_ref(&env.vertices).loosened(reach),
+            reach,
+        }
+    }
+}
+
+/// Feature pairs a singular group has taken as alternatives: a handful, so a linear search
+/// costs less than hashing every candidate.
+#[derive(Default)]
+struct Taken(Vec<(ContactKind, Feature, Feature)>);
+
+impl Taken {
+    fn contains(&self, pair: &(ContactKind, Feature, Feature)) -> bool {
+        self.0.contains(pair)
+    }
 }
 
 struct Detector<'a> {
@@ -39,34 +103,42 @@ struct Detector<'a> {
     settings: &'a ContactSettings,
     slack: f64,
     held_edges: Vec<EdgeGeometry>,
-    env_edges: Vec<EdgeGeometry>,
+    held_cone_axes: Vec<Option<Vector>>,
+    env_edges: &'a [EdgeGeometry],
+    env_cone_axes: &'a [Option<Vector>],
+    env_edge_boxes: &'a [Option<Aabb>],
     /// Faces whose normals are within the angle tolerance of opposite lie on each other.
     opposed_cosine: f64,
     held_box: Aabb,
     env_box: Aabb,
-    /// Feature pairs a singular group has taken as alternatives.
-    taken: HashSet<(ContactKind, Feature, Feature)>,
+    taken: Taken,
     set: ContactSet,
 }
 
 impl<'a> Detector<'a> {
-    fn new(held: &'a PlacedHeld<'a>, env: &'a Polyhedron, settings: &'a ContactSettings) -> Self {
-        let reach = settings.reach();
+    fn new(
+        held: &'a PlacedHeld<'a>,
+        env: &'a Polyhedron,
+        geometry: &'a EnvironmentGeometry,
+        settings: &'a ContactSettings,
+    ) -> Self {
+        let held_edges: Vec<EdgeGeometry> = (0..held.shape.edges.len())
+            .map(|e| EdgeGeometry::of_held(held, e))
+            .collect();
         Detector {
             held,
             env,
             settings,
             slack: settings.angle_tolerance.sin(),
-            held_edges: (0..held.shape.edges.len())
-                .map(|e| EdgeGeometry::of_held(held, e))
-                .collect(),
-            env_edges: (0..env.edges.len())
-                .map(|e| EdgeGeometry::of_environment(env, e))
-                .collect(),
+            held_cone_axes: held_edges.iter().map(EdgeGeometry::cone_axis).collect(),
+            held_edges,
+            env_edges: &geometry.edges,
+            env_cone_axes: &geometry.cone_axes,
+            env_edge_boxes: &geometry.convex_edge_boxes,
             opposed_cosine: settings.angle_tolerance.cos(),
-            held_box: Aabb::from_points_ref(&held.vertices).loosened(reach),
-            env_box: Aabb::from_points_ref(&env.vertices).loosened(reach),
-            taken: HashSet::new(),
+            held_box: Aabb::from_points_ref(&held.vertices).loosened(geometry.reach),
+            env_box: geometry.bounds,
+            taken: Taken::default(),
             set: ContactSet::default(),
         }
     }
@@ -150,8 +222,8 @@ impl<'a> Detector<'a> {
                 if !near_segment(&p, g, mu) {
                     continue;
                 }
-                let (distance, s) = point_line(&p, &g.start, &g.end);
-                if distance > mu || s < mu || s > g.vector().norm() - mu {
+                let (distance, s) = g.point_line(&p);
+                if distance > mu || s < mu || s > g.length - mu {
                     continue;
                 }
                 let mut alternatives: Vec<Contact> = edge
@@ -184,8 +256,8 @@ impl<'a> Detector<'a> {
                 if !near_segment(&p, g, mu) {
                     continue;
                 }
-                let (distance, s) = point_line(&p, &g.start, &g.end);
-                if distance > mu || s < mu || s > g.vector().norm() - mu {
+                let (distance, s) = g.point_line(&p);
+                if distance > mu || s < mu || s > g.length - mu {
                     continue;
                 }
                 let mut alternatives: Vec<Contact> = edge
@@ -232,7 +304,9 @@ impl<'a> Detector<'a> {
         mut alternatives: Vec<Contact>,
     ) {
         for c in &alternatives {
-            self.taken.insert(c.pair());
+            if !self.taken.contains(&c.pair()) {
+                self.taken.0.push(c.pair());
+            }
         }
         // Alternatives that all share one normal are one half-space: a regular contact.
         let first = alternatives.first().map(|c| c.normal);
@@ -302,17 +376,7 @@ impl<'a> Detector<'a> {
     }
 
     fn edge_edge(&mut self) {
-        let reach = self.settings.reach();
-        let env_boxes: Vec<Option<Aabb>> = self
-            .env
-            .edges
-            .iter()
-            .zip(&self.env_edges)
-            .map(|(edge, g)| {
-                edge.convex
-                    .then(|| Aabb::from_points_ref([&g.start, &g.end]).loosened(reach))
-            })
-            .collect();
+        let env_boxes = self.env_edge_boxes;
         for (eh, held_edge) in self.held.shape.edges.iter().enumerate() {
             if !held_edge.convex {
                 continue;
@@ -330,10 +394,16 @@ impl<'a> Detector<'a> {
                 if self.taken.contains(&pair) {
                     continue;
                 }
-                if let Some((c, crossing)) = self.edge_edge_crossing(eh, ee) {
-                    if self.settings.within(c.gap) && self.crosses_inside(eh, ee, &crossing) {
-                        self.set.contacts.push(c);
-                    }
+                // The normal cones last: most crossings are too far or outside the edges.
+                let Some(crossing) = edge_crossing(g, &self.env_edges[ee], self.slack) else {
+                    continue;
+                };
+                let c = edge_edge_at(&crossing, eh, ee);
+                if self.settings.within(c.gap)
+                    && self.crosses_inside(eh, ee, &crossing)
+                    && self.in_normal_cones(eh, ee, &c)
+                {
+                    self.set.contacts.push(c);
                 }
             }
         }
@@ -344,9 +414,9 @@ impl<'a> Detector<'a> {
         let mu = self.settings.boundary_tolerance;
         let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
         x.held_parameter >= mu
-            && x.held_parameter <= h.vector().norm() - mu
+            && x.held_parameter <= h.length - mu
             && x.env_parameter >= mu
-            && x.env_parameter <= e.vector().norm() - mu
+            && x.env_parameter <= e.length - mu
     }
 
     /// A VF contact of held vertex `v` on environment face `f`, if the held body near `v` lies
@@ -364,7 +434,9 @@ impl<'a> Detector<'a> {
         let outside = self.held.shape.vertex_edges[v]
             .iter()
             .all(|&e| normal.dot(&self.held.edge_direction_from(e, v)) >= -self.slack);
+        // Asked only where `outside` does not already decide.
         let face_on_face = !separating
+            && !outside
             && self
                 .held
                 .shape
@@ -407,7 +479,9 @@ impl<'a> Detector<'a> {
         let outside = self.env.vertex_edges[u]
             .iter()
             .all(|&e| held_normal.dot(&self.env.edge_direction_from(e, u)) >= -self.slack);
+        // Asked only where `outside` does not already decide.
         let face_on_face = !separating
+            && !outside
             && self
                 .env
                 .vertex_faces(u)
@@ -459,31 +533,35 @@ impl<'a> Detector<'a> {
                 _ => return None,
             };
             let g = geometry(e);
-            let (distance, s) = point_line(point, &g.start, &g.end);
-            (edge.convex && distance <= mu && s >= -mu && s <= g.vector().norm() + mu)
-                .then_some(other)
+            let (distance, s) = g.point_line(point);
+            (edge.convex && distance <= mu && s >= -mu && s <= g.length + mu).then_some(other)
         })
     }
 
     /// An EE contact of two convex, non-parallel edges whose wedges lie on either side of the
     /// common normal.
     fn edge_edge_contact(&self, eh: usize, ee: usize) -> Option<Contact> {
-        self.edge_edge_crossing(eh, ee).map(|(c, _)| c)
-    }
-
-    /// [`Self::edge_edge_contact`] with the closest points of the edges' lines it came from.
-    fn edge_edge_crossing(&self, eh: usize, ee: usize) -> Option<(Contact, EdgeCrossing)> {
         if !self.held.shape.edges[eh].convex || !self.env.edges[ee].convex {
             return None;
         }
-        let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
         // Edges parallel within the angle tolerance give no EE: their endpoints give VF/FV.
-        let x = edge_crossing(h, e, self.slack)?;
+        let x = edge_crossing(&self.held_edges[eh], &self.env_edges[ee], self.slack)?;
         let c = edge_edge_at(&x, eh, ee);
+        self.in_normal_cones(eh, ee, &c).then_some(c)
+    }
+
+    /// Whether the normal of EE contact `c` lies in the environment edge's normal cone and its
+    /// opposite in the held edge's: their wedges lie on either side of it.
+    fn in_normal_cones(&self, eh: usize, ee: usize, c: &Contact) -> bool {
         let n = c.normal.into_inner();
-        let valid = in_normal_cone(&n, &e.normals[0], &e.normals[1], self.slack)
-            && in_normal_cone(&-n, &h.normals[0], &h.normals[1], self.slack);
-        valid.then_some((c, x))
+        let (h, e) = (&self.held_edges[eh], &self.env_edges[ee]);
+        in_normal_cone(&n, &e.normals, self.env_cone_axes[ee].as_ref(), self.slack)
+            && in_normal_cone(
+                &-n,
+                &h.normals,
+                self.held_cone_axes[eh].as_ref(),
+                self.slack,
+            )
     }
 }
 

@@ -62,52 +62,79 @@ pub struct EdgeGeometry {
     pub start: Point,
     pub end: Point,
     pub normals: [Vector; 2],
+    /// The unit direction from `start` to `end` and the edge's length, worked out once per edge
+    /// rather than once per pair of edges tested.
+    pub unit: Vector,
+    pub length: f64,
 }
 
 impl EdgeGeometry {
+    fn new(start: Point, end: Point, normals: [Vector; 2]) -> EdgeGeometry {
+        let vector = end - start;
+        let length = vector.norm();
+        EdgeGeometry {
+            start,
+            end,
+            normals,
+            unit: vector / length,
+            length,
+        }
+    }
+
     pub fn of_environment(env: &Polyhedron, edge: usize) -> EdgeGeometry {
         let e = &env.edges[edge];
-        EdgeGeometry {
-            start: env.vertices[e.vertices[0]],
-            end: env.vertices[e.vertices[1]],
-            normals: e.faces.map(|f| env.faces[f].normal.into_inner()),
-        }
+        EdgeGeometry::new(
+            env.vertices[e.vertices[0]],
+            env.vertices[e.vertices[1]],
+            e.faces.map(|f| env.faces[f].normal.into_inner()),
+        )
     }
 
     pub fn of_held(held: &PlacedHeld, edge: usize) -> EdgeGeometry {
         let e = &held.shape.edges[edge];
-        EdgeGeometry {
-            start: held.vertices[e.vertices[0]],
-            end: held.vertices[e.vertices[1]],
-            normals: e.faces.map(|f| held.face_normals[f].into_inner()),
-        }
+        EdgeGeometry::new(
+            held.vertices[e.vertices[0]],
+            held.vertices[e.vertices[1]],
+            e.faces.map(|f| held.face_normals[f].into_inner()),
+        )
     }
 
     /// [`Self::of_held`] for one edge of `held` at `pose`, without placing the rest.
     pub fn of_held_at(held: &Polyhedron, pose: &Pose, edge: usize) -> EdgeGeometry {
         let e = &held.edges[edge];
-        EdgeGeometry {
-            start: pose * held.vertices[e.vertices[0]],
-            end: pose * held.vertices[e.vertices[1]],
-            normals: e
-                .faces
+        EdgeGeometry::new(
+            pose * held.vertices[e.vertices[0]],
+            pose * held.vertices[e.vertices[1]],
+            e.faces
                 .map(|f| PlacedHeld::face_normal(&held.faces[f], pose).into_inner()),
-        }
+        )
     }
 
-    pub fn vector(&self) -> Vector {
-        self.end - self.start
+    /// Distance from `p` to the edge's line and the parameter (length units from `start`) of
+    /// the closest point on it.
+    pub fn point_line(&self, p: &Point) -> (f64, f64) {
+        let s = (p - self.start).dot(&self.unit);
+        let closest = self.start + self.unit * s;
+        ((p - closest).norm(), s)
+    }
+
+    /// The unit axis of the edge's normal cone (`normals[0] × normals[1]`); `None` when the
+    /// normals are parallel. [`in_normal_cone`] takes it.
+    pub fn cone_axis(&self) -> Option<Vector> {
+        let [a, b] = &self.normals;
+        a.cross(b).try_normalize(1e-12)
     }
 }
 
-/// Whether unit `x` lies in the cone spanned by unit normals `a` and `b` of a convex edge, within
-/// `slack` (the sine of the angle tolerance). All three are perpendicular to the edge.
-pub fn in_normal_cone(x: &Vector, a: &Vector, b: &Vector, slack: f64) -> bool {
-    let Some(axis) = a.cross(b).try_normalize(1e-12) else {
+/// Whether unit `x` lies in the cone spanned by the unit normals `[a, b]` of a convex edge, whose
+/// axis is `axis` ([`EdgeGeometry::cone_axis`]), within `slack` (the sine of the angle
+/// tolerance). All three are perpendicular to the edge.
+pub fn in_normal_cone(x: &Vector, [a, b]: &[Vector; 2], axis: Option<&Vector>, slack: f64) -> bool {
+    let Some(axis) = axis else {
         // Parallel normals cannot happen on a real edge; accept only x along them.
         return x.dot(a) >= 1.0 - slack;
     };
-    a.cross(x).dot(&axis) >= -slack && x.cross(b).dot(&axis) >= -slack && x.dot(&(a + b)) > 0.0
+    a.cross(x).dot(axis) >= -slack && x.cross(b).dot(axis) >= -slack && x.dot(&(a + b)) > 0.0
 }
 
 /// The closest points of two edges' lines, as parameters along each (in length units from each
@@ -125,14 +152,15 @@ pub fn edge_crossing(
     env: &EdgeGeometry,
     parallel_sine: f64,
 ) -> Option<EdgeCrossing> {
-    let (dh, de) = (held.vector(), env.vector());
-    let (lh, le) = (dh.norm(), de.norm());
-    let (uh, ue) = (dh / lh, de / le);
+    let (lh, le) = (held.length, env.length);
+    let (uh, ue) = (held.unit, env.unit);
     let cross = uh.cross(&ue);
-    if cross.norm() < parallel_sine {
+    let sine = cross.norm();
+    if sine < parallel_sine {
         return None;
     }
-    let mut normal = cross.normalize();
+    // The same division as `normalize`, without taking the norm a second time.
+    let mut normal = cross / sine;
     // Oriented away from the environment: along the sum of the environment edge's face normals.
     if normal.dot(&(env.normals[0] + env.normals[1])) < 0.0 {
         normal = -normal;
@@ -152,15 +180,4 @@ pub fn edge_crossing(
         normal: na::Unit::new_unchecked(normal),
     })
     .filter(|c| c.held_parameter.is_finite() && lh > 0.0 && le > 0.0 && c.env_parameter.is_finite())
-}
-
-/// Distance from `p` to the segment `a`–`b` and the parameter (length units from `a`) of the
-/// closest point on the segment's line.
-pub fn point_line(p: &Point, a: &Point, b: &Point) -> (f64, f64) {
-    let d = b - a;
-    let length = d.norm();
-    let u = d / length;
-    let s = (p - a).dot(&u);
-    let closest = a + u * s;
-    ((p - closest).norm(), s)
 }

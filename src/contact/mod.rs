@@ -14,7 +14,7 @@ use crate::dof::PointContact;
 use crate::geom::{na, Point, Vector};
 
 pub use correct::{correct, correct_onto, Correction, CorrectionLimits};
-pub use detect::detect;
+pub use detect::{detect, detect_prepared, EnvironmentGeometry};
 pub use features::PlacedHeld;
 
 /// The geometry (point, normal, gap) of a known feature pair with the held body at `pose`,

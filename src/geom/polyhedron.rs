@@ -152,24 +152,22 @@ impl Polyhedron {
     pub fn face_contains(&self, face: usize, point: &Point, margin: f64) -> bool {
         let f = &self.faces[face];
         let q = [point.coords.dot(&f.basis[0]), point.coords.dot(&f.basis[1])];
+        let sides = || {
+            f.loops_2d
+                .iter()
+                .flat_map(|lp| (0..lp.len()).map(|i| (lp[i], lp[(i + 1) % lp.len()])))
+        };
         let mut inside = false;
-        let mut near_boundary = false;
-        for lp in &f.loops_2d {
-            for i in 0..lp.len() {
-                let a = lp[i];
-                let b = lp[(i + 1) % lp.len()];
-                if (a[1] > q[1]) != (b[1] > q[1]) {
-                    let x = a[0] + (q[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                    if x > q[0] {
-                        inside = !inside;
-                    }
-                }
-                if segment_distance_2d(q, a, b) <= margin {
-                    near_boundary = true;
+        for (a, b) in sides() {
+            if (a[1] > q[1]) != (b[1] > q[1]) {
+                let x = a[0] + (q[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+                if x > q[0] {
+                    inside = !inside;
                 }
             }
         }
-        inside || near_boundary
+        // The distances to the boundary only for a point outside: most tested points are in.
+        inside || sides().any(|(a, b)| segment_distance_2d(q, a, b) <= margin)
     }
 
     /// The faces that meet at a vertex.
