@@ -162,7 +162,10 @@ fn solve(
         return Solve::Converged(*start);
     }
     let mut pose = *start;
+    let start_inverse = start.inverse();
     let mut gaps = vec![0.0; pairs.len()];
+    // Whether `gaps` are those at `pose` (the loop stopped before moving it again).
+    let mut gaps_at_pose = false;
     let mut first_gaps = Vec::new();
     let mut first_centre = Point::origin();
     let mut rows: Vec<(Point, na::Unit<Vector>)> = Vec::with_capacity(pairs.len());
@@ -184,6 +187,7 @@ fn solve(
             first_centre = Point::from(centre);
         }
         if gaps.iter().all(|g| g.abs() <= limits.residual * 1e-7) {
+            gaps_at_pose = true;
             break;
         }
         let scale = rows
@@ -198,12 +202,17 @@ fn solve(
         for ((p, n), gap) in rows.iter().zip(&gaps) {
             let moment = (p.coords - centre).cross(n) / scale;
             let row = na::Vector6::new(n.x, n.y, n.z, moment.x, moment.y, moment.z);
-            normal_matrix += row * row.transpose();
+            // The lower triangle only: the factorisation reads no more.
+            for i in 0..6 {
+                for j in 0..=i {
+                    normal_matrix[(i, j)] += row[i] * row[j];
+                }
+            }
             gradient -= row * *gap;
         }
         let damping = normal_matrix.trace() * DAMPING / 6.0;
         normal_matrix += na::Matrix6::identity() * damping.max(f64::MIN_POSITIVE);
-        let Some(step) = normal_matrix.cholesky().map(|c| c.solve(&gradient)) else {
+        let Some(step) = cholesky_solve(normal_matrix, gradient) else {
             return Solve::Failed(worst_first(&gaps));
         };
         let v = Vector::new(step[0], step[1], step[2]);
@@ -214,15 +223,17 @@ fn solve(
         pose = about_centre * pose;
         // The limits are a trust region: an iterate beyond them is no correction of this pose,
         // and the contact that was furthest from holding is the one to give up.
-        if beyond_limits(&pose, start, &first_centre, limits) {
+        if beyond_limits(&pose, &start_inverse, &first_centre, limits) {
             return Solve::Failed(worst_first(&first_gaps));
         }
         if v.norm() <= limits.residual * 1e-8 && w.norm() * scale <= limits.residual * 1e-8 {
             break;
         }
     }
-    for (i, &pair) in pairs.iter().enumerate() {
-        gaps[i] = evaluate(held, env, &pose, pair).map_or(f64::INFINITY, |c| c.gap);
+    if !gaps_at_pose {
+        for (i, &pair) in pairs.iter().enumerate() {
+            gaps[i] = evaluate(held, env, &pose, pair).map_or(f64::INFINITY, |c| c.gap);
+        }
     }
     if gaps.iter().any(|g| g.abs() > limits.residual) {
         Solve::Failed(worst_first(&gaps))
@@ -231,11 +242,61 @@ fn solve(
     }
 }
 
-/// Whether `pose` moved the contacts' centre `centre` (at `start`) further than the limits allow.
-fn beyond_limits(pose: &Pose, start: &Pose, centre: &Point, limits: &CorrectionLimits) -> bool {
-    let moved = pose * start.inverse();
+/// Whether `pose` moved the contacts' centre `centre` (at the start, whose inverse is
+/// `start_inverse`) further than the limits allow.
+fn beyond_limits(
+    pose: &Pose,
+    start_inverse: &Pose,
+    centre: &Point,
+    limits: &CorrectionLimits,
+) -> bool {
+    let moved = pose * start_inverse;
     (moved * centre - centre).norm() > limits.max_translation
         || moved.rotation.angle() > limits.max_rotation
+}
+
+/// The solution of `matrix x = b` for a symmetric positive definite `matrix`, of which only
+/// the lower triangle is read: `matrix.cholesky()?.solve(&b)` step for step, in the same
+/// floating-point operations and order (the same bits), without the generic views that made
+/// it a sixth of pose correction's time. `None` where that factorisation fails.
+fn cholesky_solve(
+    mut matrix: na::Matrix6<f64>,
+    mut b: na::Vector6<f64>,
+) -> Option<na::Vector6<f64>> {
+    for j in 0..6 {
+        for k in 0..j {
+            let factor = -matrix[(j, k)];
+            for i in j..6 {
+                matrix[(i, j)] += factor * matrix[(i, k)];
+            }
+        }
+        let diagonal = matrix[(j, j)];
+        // Zero, negative or NaN: not positive definite.
+        if diagonal <= 0.0 || diagonal.is_nan() {
+            return None;
+        }
+        let root = diagonal.sqrt();
+        matrix[(j, j)] = root;
+        for i in j + 1..6 {
+            matrix[(i, j)] /= root;
+        }
+    }
+    // L y = b, then Lᵀ x = y.
+    for i in 0..6 {
+        let coefficient = b[i] / matrix[(i, i)];
+        b[i] = coefficient;
+        for k in i + 1..6 {
+            b[k] += -coefficient * matrix[(k, i)];
+        }
+    }
+    for i in (0..6).rev() {
+        let mut dot = 0.0;
+        for k in i + 1..6 {
+            dot += matrix[(k, i)] * b[k];
+        }
+        b[i] = (b[i] - dot) / matrix[(i, i)];
+    }
+    Some(b)
 }
 
 fn worst_first(gaps: &[f64]) -> Vec<usize> {
