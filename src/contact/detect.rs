@@ -2,8 +2,6 @@
 //! or a saddle such as a hole's rim corner — or convex edge, an environment vertex on a held
 //! convex edge), then the regular VF, FV and EE contacts that no group has taken.
 
-use std::collections::HashSet;
-
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 
 use super::features::{edge_crossing, in_normal_cone, EdgeCrossing, EdgeGeometry, PlacedHeld};
@@ -58,6 +56,8 @@ pub struct EnvironmentGeometry {
     cone_axes: Vec<Option<Vector>>,
     /// Each convex edge's box, loosened by the reach (`None` for a concave edge: no EE contact).
     convex_edge_boxes: Vec<Option<Aabb>>,
+    /// Each edge's box, loosened by the boundary tolerance (singular vertex–edge contacts).
+    edge_bounds: Vec<SegmentBounds>,
     bounds: Aabb,
     reach: f64,
 }
@@ -78,6 +78,10 @@ impl EnvironmentGeometry {
                     edge.convex
                         .then(|| Aabb::from_points_ref([&g.start, &g.end]).loosened(reach))
                 })
+                .collect(),
+            edge_bounds: edges
+                .iter()
+                .map(|g| SegmentBounds::new(g, settings.boundary_tolerance))
                 .collect(),
             edges,
             bounds: Aabb::from_points_ref(&env.vertices).loosened(reach),
@@ -104,9 +108,11 @@ struct Detector<'a> {
     slack: f64,
     held_edges: Vec<EdgeGeometry>,
     held_cone_axes: Vec<Option<Vector>>,
+    held_edge_bounds: Vec<SegmentBounds>,
     env_edges: &'a [EdgeGeometry],
     env_cone_axes: &'a [Option<Vector>],
     env_edge_boxes: &'a [Option<Aabb>],
+    env_edge_bounds: &'a [SegmentBounds],
     /// Faces whose normals are within the angle tolerance of opposite lie on each other.
     opposed_cosine: f64,
     held_box: Aabb,
@@ -131,10 +137,15 @@ impl<'a> Detector<'a> {
             settings,
             slack: settings.angle_tolerance.sin(),
             held_cone_axes: held_edges.iter().map(EdgeGeometry::cone_axis).collect(),
+            held_edge_bounds: held_edges
+                .iter()
+                .map(|g| SegmentBounds::new(g, settings.boundary_tolerance))
+                .collect(),
             held_edges,
             env_edges: &geometry.edges,
             env_cone_axes: &geometry.cone_axes,
             env_edge_boxes: &geometry.convex_edge_boxes,
+            env_edge_bounds: &geometry.edge_bounds,
             opposed_cosine: settings.angle_tolerance.cos(),
             held_box: Aabb::from_points_ref(&held.vertices).loosened(geometry.reach),
             env_box: geometry.bounds,
@@ -164,7 +175,8 @@ impl<'a> Detector<'a> {
 
     fn singular_groups(&mut self) {
         let mu = self.settings.boundary_tolerance;
-        let mut at_vertex: HashSet<(usize, usize)> = HashSet::new();
+        // A few pairs at most: a linear search costs less than hashing.
+        let mut at_vertex: Vec<(usize, usize)> = Vec::new();
         for v in 0..self.held.vertices.len() {
             if !self.held.shape.vertex_convex[v] || !self.held_vertex_near(v) {
                 continue;
@@ -186,7 +198,9 @@ impl<'a> Detector<'a> {
                 if !(self.env.vertex_convex[u] || (saddle && !self.in_concave_corner(v, u))) {
                     continue;
                 }
-                at_vertex.insert((v, u));
+                if !at_vertex.contains(&(v, u)) {
+                    at_vertex.push((v, u));
+                }
                 let mut alternatives = Vec::new();
                 for f in self.env.vertex_faces(u) {
                     alternatives.extend(self.vertex_face_contact(v, f, true));
@@ -215,13 +229,13 @@ impl<'a> Detector<'a> {
             }
             let p = self.held.vertices[v];
             for (e, edge) in self.env.edges.iter().enumerate() {
-                if !edge.convex || edge.vertices.iter().any(|&u| at_vertex.contains(&(v, u))) {
+                if !edge.convex
+                    || !self.env_edge_bounds[e].contains(&p)
+                    || edge.vertices.iter().any(|&u| at_vertex.contains(&(v, u)))
+                {
                     continue;
                 }
                 let g = &self.env_edges[e];
-                if !near_segment(&p, g, mu) {
-                    continue;
-                }
                 let (distance, s) = g.point_line(&p);
                 if distance > mu || s < mu || s > g.length - mu {
                     continue;
@@ -249,13 +263,13 @@ impl<'a> Detector<'a> {
             }
             let p = self.env.vertices[u];
             for (e, edge) in self.held.shape.edges.iter().enumerate() {
-                if !edge.convex || edge.vertices.iter().any(|&v| at_vertex.contains(&(v, u))) {
+                if !edge.convex
+                    || !self.held_edge_bounds[e].contains(&p)
+                    || edge.vertices.iter().any(|&v| at_vertex.contains(&(v, u)))
+                {
                     continue;
                 }
                 let g = &self.held_edges[e];
-                if !near_segment(&p, g, mu) {
-                    continue;
-                }
                 let (distance, s) = g.point_line(&p);
                 if distance > mu || s < mu || s > g.length - mu {
                     continue;
@@ -565,13 +579,26 @@ impl<'a> Detector<'a> {
     }
 }
 
-/// Whether `p` lies within `reach` of the box around edge `g`: a cheap test before the
-/// point-line distance, which most vertex-edge pairs fail.
-fn near_segment(p: &Point, g: &EdgeGeometry, reach: f64) -> bool {
-    (0..3).all(|k| {
-        let (a, b) = (g.start[k], g.end[k]);
-        p[k] >= a.min(b) - reach && p[k] <= a.max(b) + reach
-    })
+/// The box around an edge, loosened by a reach: a cheap test before the point-line distance,
+/// which most vertex-edge pairs fail.
+#[derive(Debug, Clone, Copy)]
+struct SegmentBounds {
+    low: [f64; 3],
+    high: [f64; 3],
+}
+
+impl SegmentBounds {
+    fn new(g: &EdgeGeometry, reach: f64) -> SegmentBounds {
+        SegmentBounds {
+            low: [0, 1, 2].map(|k| g.start[k].min(g.end[k]) - reach),
+            high: [0, 1, 2].map(|k| g.start[k].max(g.end[k]) + reach),
+        }
+    }
+
+    /// Whether `p` lies in the box.
+    fn contains(&self, p: &Point) -> bool {
+        (0..3).all(|k| p[k] >= self.low[k] && p[k] <= self.high[k])
+    }
 }
 
 /// An edge leaving a vertex: its unit direction and, for a convex edge, a direction from it into
