@@ -14,11 +14,12 @@ use crate::geom::{Polyhedron, Pose};
 /// How many detect–correct rounds a frame may take before its contacts are taken as they are.
 const ROUNDS: usize = 4;
 
-/// [`Analyzer::analyze_all`] splits no run shorter than this many poses off to another core.
+/// [`Analyzer::analyze_all`] takes no more cores than there are runs of this many poses.
 const MINIMUM_RUN: usize = 2048;
 
-/// How many poses a run analyses between counts of its progress.
-const PROGRESS_STEP: usize = 1024;
+/// How many poses a thread of [`Analyzer::analyze_all`] takes at a time: few enough that the
+/// threads finish together (along a recording, the frames' cost varies some fifteenfold).
+const CHUNK: usize = 1024;
 
 /// Everything apo knows about one configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -191,9 +192,9 @@ impl Analyzer {
     }
 
     /// Every pose's analysis, in order, as [`Analyzer::analyze`] one after another would give
-    /// it: the poses are split into one contiguous run per core, each analysed by a copy of
+    /// it: the poses are analysed in chunks on one thread per core, each thread with a copy of
     /// `self`, and a relation's indices are then made those of its first frame in the whole
-    /// sequence (a copy saw it first in its own run). `progress(done)` is called from this
+    /// sequence (a copy saw it first among its own chunks). `progress(done)` is called from this
     /// thread now and then. `Err` is the first failing pose's index and its error.
     pub fn analyze_all(
         &mut self,
@@ -201,77 +202,83 @@ impl Analyzer {
         progress: &mut dyn FnMut(usize),
     ) -> Result<Vec<FrameAnalysis>, (usize, DofError)> {
         let cores = std::thread::available_parallelism().map_or(1, usize::from);
-        self.analyze_in_runs(poses, cores.min(poses.len() / MINIMUM_RUN), progress)
+        self.analyze_on_threads(poses, cores.min(poses.len() / MINIMUM_RUN), progress)
     }
 
-    /// [`Analyzer::analyze_all`] with the poses split into `runs` runs (at least one), each on a
-    /// thread of its own but the first.
-    pub fn analyze_in_runs(
+    /// [`Analyzer::analyze_all`] on `threads` threads (this one among them); with fewer than
+    /// two, in order on `self`. The threads take chunks of [`CHUNK`] poses in turn, so that
+    /// they finish together however the frames' cost varies along the recording.
+    pub fn analyze_on_threads(
         &mut self,
         poses: &[Pose],
-        runs: usize,
+        threads: usize,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Vec<FrameAnalysis>, (usize, DofError)> {
-        if poses.is_empty() {
-            return Ok(Vec::new());
-        }
-        let length = poses.len().div_ceil(runs.max(1));
-        let done = AtomicUsize::new(0);
-        let analyse =
-            |analyzer: &mut Analyzer, first: usize, run: &[Pose], report: &mut dyn FnMut(usize)| {
-                let mut analyses = Vec::with_capacity(run.len());
-                for (offset, pose) in run.iter().enumerate() {
-                    analyses.push(analyzer.analyze(pose).map_err(|e| (first + offset, e))?);
-                    if offset % PROGRESS_STEP == PROGRESS_STEP - 1 {
-                        let total =
-                            PROGRESS_STEP + done.fetch_add(PROGRESS_STEP, Ordering::Relaxed);
-                        report(total);
-                    }
+        if threads < 2 {
+            let mut analyses = Vec::with_capacity(poses.len());
+            for (index, pose) in poses.iter().enumerate() {
+                analyses.push(self.analyze(pose).map_err(|e| (index, e))?);
+                if index % CHUNK == CHUNK - 1 {
+                    progress(index + 1);
                 }
-                Ok::<_, (usize, DofError)>(analyses)
-            };
-        let mut results = std::thread::scope(|scope| {
-            let others: Vec<_> = poses
-                .chunks(length)
-                .enumerate()
-                .skip(1)
-                .map(|(run, chunk)| {
+            }
+            return Ok(analyses);
+        }
+        let chunks: Vec<&[Pose]> = poses.chunks(CHUNK).collect();
+        // Chunks are handed out in order, so each copy meets a relation first at its first
+        // frame among the chunks it took (what the in-order pass below relies on).
+        let next = AtomicUsize::new(0);
+        let done = AtomicUsize::new(0);
+        let work = |copy: &mut Analyzer, report: &mut dyn FnMut(usize)| {
+            let mut taken = Vec::new();
+            loop {
+                let chunk = next.fetch_add(1, Ordering::Relaxed);
+                let Some(run) = chunks.get(chunk) else {
+                    return taken;
+                };
+                let analyses: Result<Vec<FrameAnalysis>, DofError> =
+                    run.iter().map(|pose| copy.analyze(pose)).collect();
+                taken.push((chunk, analyses.ok()));
+                report(run.len() + done.fetch_add(run.len(), Ordering::Relaxed));
+            }
+        };
+        let mut results: Vec<Option<Vec<FrameAnalysis>>> = vec![None; chunks.len()];
+        std::thread::scope(|scope| {
+            let others: Vec<_> = (1..threads)
+                .map(|_| {
                     let mut copy = self.clone();
-                    let analyse = &analyse;
-                    scope.spawn(move || analyse(&mut copy, run * length, chunk, &mut |_| {}))
+                    let work = &work;
+                    scope.spawn(move || work(&mut copy, &mut |_| {}))
                 })
                 .collect();
-            let first = poses.chunks(length).next().unwrap_or(&[]);
-            let mut results = vec![analyse(&mut *self, 0, first, progress)];
+            let mut taken = work(&mut self.clone(), progress);
             for other in others {
-                results.push(
+                taken.extend(
                     other
                         .join()
                         .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
                 );
             }
-            results
-        })
-        .into_iter();
+            for (chunk, analyses) in taken {
+                results[chunk] = analyses;
+            }
+        });
         let mut analyses = Vec::with_capacity(poses.len());
-        let first = results.next().unwrap_or(Ok(Vec::new()))?;
-        analyses.extend(first);
-        for (run, result) in results.enumerate() {
-            let start = (run + 1) * length;
-            let chunk = &poses[start..(start + length).min(poses.len())];
-            // A copy may fail on a relation an earlier run had already cached: that run is
+        for (chunk, result) in results.into_iter().enumerate() {
+            let start = chunk * CHUNK;
+            // A copy may fail on a relation an earlier chunk had already cached: that chunk is
             // analysed again after the earlier ones, as in order.
-            let run_analyses = match result {
-                Ok(run_analyses) => run_analyses,
-                Err(_) => {
-                    let mut again = Vec::with_capacity(chunk.len());
-                    for (offset, pose) in chunk.iter().enumerate() {
+            let chunk_analyses = match result {
+                Some(chunk_analyses) => chunk_analyses,
+                None => {
+                    let mut again = Vec::with_capacity(chunks[chunk].len());
+                    for (offset, pose) in chunks[chunk].iter().enumerate() {
                         again.push(self.analyze(pose).map_err(|e| (start + offset, e))?);
                     }
                     again
                 }
             };
-            for mut analysis in run_analyses {
+            for mut analysis in chunk_analyses {
                 let relation = analysis.contacts.relation();
                 match self.cache.get(&relation) {
                     Some(indices) => analysis.indices = *indices,
@@ -281,8 +288,8 @@ impl Analyzer {
                 }
                 analyses.push(analysis);
             }
-            progress(analyses.len());
         }
+        progress(analyses.len());
         Ok(analyses)
     }
 

@@ -198,10 +198,10 @@ fn frames_analysed_in_runs_on_threads_are_analysed_as_one_after_another() {
         .iter()
         .map(|pose| in_order.analyze(pose).expect("analysis"))
         .collect();
-    // Three runs whatever this machine's cores, so that the split is tested everywhere.
+    // Three threads whatever this machine's cores, so that the split is tested everywhere.
     let mut split = analyzer;
     let all = split
-        .analyze_in_runs(&poses, 3, &mut |_| {})
+        .analyze_on_threads(&poses, 3, &mut |_| {})
         .expect("analysis");
     assert!(split
         .analyze_all(&[], &mut |_| {})
