@@ -18,7 +18,7 @@ const ROUNDS: usize = 4;
 const MINIMUM_RUN: usize = 2048;
 
 /// How many poses a thread of [`Analyzer::analyze_all`] takes at a time: few enough that the
-/// threads finish together (along a recording, the frames' cost varies some fifteenfold).
+/// threads finish together (along a recording, the frames' cost varies fifteen- to thirtyfold).
 const CHUNK: usize = 1024;
 
 /// Everything apo knows about one configuration.
