@@ -79,7 +79,9 @@ impl<'a> Binding<'a> {
         if let Some(until) = &self.call.until {
             return Some((until, true));
         }
-        let resolved = self.resolve(self.value_of("until")?)?;
+        // No argument is named `until` (the word starts the clause): the default is in effect.
+        let default = self.skill.params[self.skill.until?].default.as_ref()?;
+        let resolved = self.resolve_expr(default, false)?;
         match resolved.expr {
             Expr::Condition(condition) => Some((condition, resolved.in_call)),
             _ => None,
@@ -285,6 +287,45 @@ struct Interval {
 }
 
 impl Interval {
+    /// From `floor` (a magnitude's zero, or minus infinity) to infinity.
+    fn above(floor: f64) -> Interval {
+        Interval {
+            low: floor,
+            low_open: false,
+            high: f64::INFINITY,
+            high_open: false,
+        }
+    }
+
+    /// Narrows the interval to the values that satisfy `op value` too.
+    fn narrow(&mut self, op: CompareOp, value: f64) {
+        match op {
+            CompareOp::Greater => self.raise(value, true),
+            CompareOp::GreaterEqual => self.raise(value, false),
+            CompareOp::Less => self.lower(value, true),
+            CompareOp::LessEqual => self.lower(value, false),
+            CompareOp::Equal => {
+                self.raise(value, false);
+                self.lower(value, false);
+            }
+            CompareOp::NotEqual => {}
+        }
+    }
+
+    fn raise(&mut self, low: f64, open: bool) {
+        if low > self.low || (low == self.low && open) {
+            self.low = low;
+            self.low_open = open;
+        }
+    }
+
+    fn lower(&mut self, high: f64, open: bool) {
+        if high < self.high || (high == self.high && open) {
+            self.high = high;
+            self.high_open = open;
+        }
+    }
+
     fn is_empty(&self) -> bool {
         self.low > self.high || (self.low == self.high && (self.low_open || self.high_open))
     }
@@ -313,7 +354,15 @@ fn never_holds(
             Some((inner, inner_in_call)) => never_holds(inner, inner_in_call, binding, depth + 1),
             None => false,
         },
-        Condition::Compare(_) | Condition::And(..) => {
+        // A lone comparison bounds one measure: its interval alone, without gathering bounds.
+        Condition::Compare(comparison) => {
+            bound_of(comparison, in_call, binding).is_some_and(|(_, floor, value)| {
+                let mut interval = Interval::above(floor);
+                interval.narrow(comparison.op, value);
+                interval.is_empty()
+            })
+        }
+        Condition::And(..) => {
             let mut nested_never = false;
             for_each_conjunct(condition, &mut |c| {
                 nested_never = nested_never
@@ -328,63 +377,50 @@ fn never_holds(
                 let Condition::Compare(comparison) = operand else {
                     return;
                 };
-                let resolved = match binding {
-                    Some(binding) => binding.resolve_expr(&comparison.value, in_call),
-                    None => Some(Resolved {
-                        expr: &comparison.value,
-                        in_call,
-                    }),
-                };
-                let Some(Expr::Quantity(quantity)) = resolved.map(|r| r.expr) else {
-                    return;
-                };
-                let value = quantity
-                    .unit
-                    .map_or(quantity.value, |unit| unit.to_base(quantity.value));
-                // The direction's bits: equal exactly when the printed vectors are equal (values
-                // are finite).
-                let direction = match &comparison.measure {
-                    Measure::Force { along: Some(e), .. }
-                    | Measure::Torque { about: Some(e), .. } => match vector_value(e) {
-                        Some(v) => Some([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]),
-                        None => return,
-                    },
-                    _ => None,
-                };
-                let key = (comparison.measure.keyword(), direction);
-                let floor = if is_magnitude(&comparison.measure) {
-                    0.0
-                } else {
-                    f64::NEG_INFINITY
-                };
-                let interval = bounds.of(key, floor);
-                let raise = |interval: &mut Interval, low: f64, open: bool| {
-                    if low > interval.low || (low == interval.low && open) {
-                        interval.low = low;
-                        interval.low_open = open;
-                    }
-                };
-                let lower = |interval: &mut Interval, high: f64, open: bool| {
-                    if high < interval.high || (high == interval.high && open) {
-                        interval.high = high;
-                        interval.high_open = open;
-                    }
-                };
-                match comparison.op {
-                    CompareOp::Greater => raise(interval, value, true),
-                    CompareOp::GreaterEqual => raise(interval, value, false),
-                    CompareOp::Less => lower(interval, value, true),
-                    CompareOp::LessEqual => lower(interval, value, false),
-                    CompareOp::Equal => {
-                        raise(interval, value, false);
-                        lower(interval, value, false);
-                    }
-                    CompareOp::NotEqual => {}
+                if let Some((key, floor, value)) = bound_of(comparison, in_call, binding) {
+                    bounds.of(key, floor).narrow(comparison.op, value);
                 }
             });
             bounds.any_empty()
         }
     }
+}
+
+/// What `comparison` bounds (its measure's key and floor) and the value it compares with, in
+/// base units; `None` when the value or the direction is no literal.
+fn bound_of(
+    comparison: &Comparison,
+    in_call: bool,
+    binding: Option<&Binding>,
+) -> Option<(BoundKey, f64, f64)> {
+    let resolved = match binding {
+        Some(binding) => binding.resolve_expr(&comparison.value, in_call)?,
+        None => Resolved {
+            expr: &comparison.value,
+            in_call,
+        },
+    };
+    let Expr::Quantity(quantity) = resolved.expr else {
+        return None;
+    };
+    let value = quantity
+        .unit
+        .map_or(quantity.value, |unit| unit.to_base(quantity.value));
+    // The direction's bits: equal exactly when the printed vectors are equal (values are
+    // finite).
+    let direction = match &comparison.measure {
+        Measure::Force { along: Some(e), .. } | Measure::Torque { about: Some(e), .. } => {
+            let v = vector_value(e)?;
+            Some([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+        }
+        _ => None,
+    };
+    let floor = if is_magnitude(&comparison.measure) {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    };
+    Some(((comparison.measure.keyword(), direction), floor, value))
 }
 
 /// Calls `visit` on each operand of the `and`s at the top of `condition`, in order (on the
@@ -409,12 +445,7 @@ struct Bounds {
 impl Bounds {
     /// The interval of `key`, from `floor` to infinity when it is new.
     fn of(&mut self, key: BoundKey, floor: f64) -> &mut Interval {
-        let fresh = Interval {
-            low: floor,
-            low_open: false,
-            high: f64::INFINITY,
-            high_open: false,
-        };
+        let fresh = Interval::above(floor);
         let index = self
             .inline
             .iter()
@@ -476,13 +507,28 @@ const KEYED_VALUES: usize = 4;
 /// All that a call's contracts read: its skill, its states (whose facts are the replay's,
 /// by name, compared as written: in a few word compares), the values of the parameters
 /// [`contracts::Inputs`] lists (their bits) and its flags (a bit each).
-#[derive(PartialEq)]
 struct ContractsKey<'a> {
     skill: *const SkillInfo,
     source: &'a SmallString,
     target: Option<&'a SmallString>,
+    /// The first `keyed` are the values read (the skill's: the same skill, the same number).
     vectors: [Option<[u64; 3]>; KEYED_VALUES],
+    keyed: usize,
     flags: u64,
+}
+
+impl PartialEq for ContractsKey<'_> {
+    /// The values read compared one by one (all the slots at once were a call of a loop).
+    #[inline]
+    fn eq(&self, other: &Self) -> bool {
+        self.skill == other.skill
+            && self.source == other.source
+            && self.target == other.target
+            && self.flags == other.flags
+            && self.keyed == other.keyed
+            && (0..self.keyed.min(KEYED_VALUES))
+                .all(|slot| self.vectors[slot] == other.vectors[slot])
+    }
 }
 
 impl<'a> ContractsKey<'a> {
@@ -512,6 +558,7 @@ impl<'a> ContractsKey<'a> {
             source,
             target,
             vectors,
+            keyed: inputs.vectors.len(),
             flags,
         })
     }

@@ -184,6 +184,8 @@ impl<'a> Registry<'a> {
     pub fn names(&self) -> impl Iterator<Item = &'a str> + '_ {
         self.names.iter().map(|name| name.as_str())
     }
+    /// Inline: the replay looks every call's skill up, mostly in the two compares below.
+    #[inline]
     pub fn get(&self, name: &SmallString) -> Option<&'a SkillInfo> {
         let [newest, older] = self.recent.get();
         // Plain tests, not `Option::filter`, which was not inlined (a call each).
