@@ -480,6 +480,28 @@ fn check_state(sink: &mut Sink, state: &StateDecl) {
     }
 }
 
+/// The latest two targets marked used: a task's cycle goes back and forth between a few
+/// states, which are marked once, without a hash of their name per statement.
+#[derive(Default)]
+struct Marked<'p>([Option<&'p SmallString>; 2]);
+
+impl<'p> Marked<'p> {
+    /// Marks the target of `statement` used. Inline, the two names compared without an
+    /// iterator: out of line (a closure of the task's loop), it was a call per statement.
+    #[inline(always)]
+    fn mark(&mut self, statement: &'p Statement, used: &mut NameSet<&'p str>) {
+        let Some(target) = statement.target() else {
+            return;
+        };
+        let text = Some(&target.text);
+        if self.0[0] == text || self.0[1] == text {
+            return;
+        }
+        used.insert(&target.text);
+        self.0 = [Some(&target.text), self.0[0]];
+    }
+}
+
 fn check_task<'p>(
     sink: &mut Sink,
     context: &StatementContext,
@@ -492,19 +514,7 @@ fn check_task<'p>(
     let mut clean: Vec<bool> = Vec::new();
     let mut clean_untils = CleanConditions::new(sink.file.text());
     let mut clean_calls = CleanCalls::new(sink.file.text());
-    // The latest two targets marked: a task's cycle goes back and forth between a few states,
-    // which are marked used once, without a hash of their name per statement.
-    let mut marked: [Option<&'p SmallString>; 2] = [None, None];
-    let mut mark = |statement: &'p Statement, used: &mut NameSet<&'p str>| {
-        let Some(target) = statement.target() else {
-            return;
-        };
-        if marked.iter().flatten().any(|name| **name == target.text) {
-            return;
-        }
-        used.insert(&target.text);
-        marked = [Some(&target.text), marked[0]];
-    };
+    let mut marked = Marked::default();
     for item in task.body.items() {
         match item {
             // A call's check reads nothing but the call and the program's names: a repeat of
@@ -520,13 +530,13 @@ fn check_task<'p>(
                 check_condition(sink, Scope::Task, &guard.condition);
                 if let GuardAction::Recover { body, .. } = &guard.action {
                     check_block(sink, Scope::Task, context, body);
-                    body.items().for_each(|s| mark(s, used));
+                    body.items().for_each(|s| marked.mark(s, used));
                 }
             }
             TaskItem::OnError(handler) => {
                 handlers.push(handler.span);
                 check_block(sink, Scope::Task, context, &handler.body);
-                handler.body.items().for_each(|s| mark(s, used));
+                handler.body.items().for_each(|s| marked.mark(s, used));
             }
             TaskItem::Statement(statement) => {
                 let before = sink.problems.len();
@@ -543,7 +553,7 @@ fn check_task<'p>(
                     Statement::Abort(..) => {}
                 }
                 clean.push(sink.problems.len() == before);
-                mark(statement, used);
+                marked.mark(statement, used);
             }
         }
     }

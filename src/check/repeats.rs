@@ -117,8 +117,7 @@ impl<'t> CleanConditions<'t> {
     }
 
     fn written(&self, condition: &Condition) -> Option<&'t str> {
-        let span = condition.span();
-        self.text.get(span.start..span.end)
+        written_in(self.text, condition)
     }
 
     /// Whether `condition` is written as one found clean.
@@ -175,34 +174,44 @@ impl<'p> CleanCalls<'p> {
 /// Whether a task's check of the calls `a` and `b` finds the same: the same skill, flag and
 /// target, arguments of the same names in the same order with values alike
 /// ([`same_task_value`]), and `until`s alike ([`same_task_condition`]) or written the same in
-/// `text` (which their spans point into).
+/// `text` (which their spans point into). Out of line: inlined in [`CleanCalls::contains`],
+/// its search loaded every field of the call before the first compare, for each search.
+#[inline(never)]
 fn same_task_call(a: &Call, b: &Call, text: &str) -> bool {
-    let written = |condition: &Condition| {
-        let span = condition.span();
-        text.get(span.start..span.end)
-    };
     let same_name = |a: &Option<Name>, b: &Option<Name>| match (a, b) {
         (None, None) => true,
         (Some(a), Some(b)) => a.text == b.text,
         _ => false,
     };
-    a.name.text == b.name.text
-        && same_name(&a.target, &b.target)
-        && same_name(&a.flag, &b.flag)
-        && a.args.len() == b.args.len()
-        && a.args
+    if a.name.text != b.name.text
+        || !same_name(&a.target, &b.target)
+        || !same_name(&a.flag, &b.flag)
+    {
+        return false;
+    }
+    // Each pool's range is read once (a read checks that the pool is filled).
+    let (a_args, b_args): (&[Arg], &[Arg]) = (&a.args, &b.args);
+    a_args.len() == b_args.len()
+        && a_args
             .iter()
-            .zip(b.args.iter())
+            .zip(b_args)
             .all(|(a, b)| a.name.text == b.name.text && same_task_value(&a.value, &b.value))
         && match (&a.until, &b.until) {
             (None, None) => true,
             // A condition written the same is the same tree: its text is compared first.
             (Some(a), Some(b)) => {
-                written(a).is_some_and(|written_a| written(b) == Some(written_a))
+                written_in(text, a).is_some_and(|written_a| written_in(text, b) == Some(written_a))
                     || same_task_condition(a, b)
             }
             _ => false,
         }
+}
+
+/// The text of `condition` in `text`, which its span points into.
+#[inline]
+fn written_in<'t>(text: &'t str, condition: &Condition) -> Option<&'t str> {
+    let span = condition.span();
+    text.get(span.start..span.end)
 }
 
 /// Whether `condition` names a parameter anywhere (which a call's binding resolves, so that

@@ -435,6 +435,8 @@ impl<T> From<Vec<T>> for Pooled<T> {
 
 impl<T> Deref for Pooled<T> {
     type Target = [T];
+    /// Inline: the checker reads every call's arguments, some several times.
+    #[inline]
     fn deref(&self) -> &[T] {
         match self.pool.as_deref().and_then(OnceLock::get) {
             Some(all) => &all[self.start as usize..self.end as usize],
