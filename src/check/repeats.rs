@@ -14,6 +14,15 @@ use super::types::{same_task_condition, same_task_value};
 /// little more to check.
 const REMEMBERED: usize = 16;
 
+/// How many buckets the remembered calls' keys are counted in, by their top bits (which the
+/// hash's last multiplication mixes best).
+const KEY_BUCKETS: usize = 64;
+
+/// The bucket of `key`.
+fn bucket(key: u64) -> usize {
+    (key >> (u64::BITS - KEY_BUCKETS.trailing_zeros())) as usize
+}
+
 /// For each statement of a task's body, in order, the earlier statement it repeats (the first
 /// of its kind, which repeats none), if any.
 #[derive(Debug, Default)]
@@ -28,6 +37,9 @@ impl Repeats {
         // first once there are `REMEMBERED`.
         let mut recent: Vec<(u64, usize, &str)> = Vec::new();
         let mut oldest = 0;
+        // How many of them have a key in each bucket: a call whose bucket holds none is new
+        // without a search (most of a task whose calls all differ).
+        let mut in_bucket = [0u8; KEY_BUCKETS];
         let mut earlier = Vec::with_capacity(task.body.lines.len());
         for (index, statement) in task_statements(task).enumerate() {
             // A call's tree is its text's (with the spans moved): the same text is the same
@@ -40,15 +52,21 @@ impl Repeats {
                 continue;
             };
             let key = call_key(call, written);
-            let found = recent
-                .iter()
-                .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
-                .map(|(_, seen_index, _)| *seen_index);
+            let found = if in_bucket[bucket(key)] == 0 {
+                None
+            } else {
+                recent
+                    .iter()
+                    .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
+                    .map(|(_, seen_index, _)| *seen_index)
+            };
             earlier.push(found);
             if found.is_none() {
+                in_bucket[bucket(key)] += 1;
                 if recent.len() < REMEMBERED {
                     recent.push((key, index, written));
                 } else {
+                    in_bucket[bucket(recent[oldest].0)] -= 1;
                     recent[oldest] = (key, index, written);
                     oldest = (oldest + 1) % REMEMBERED;
                 }
