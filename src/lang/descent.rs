@@ -382,11 +382,8 @@ impl<'t> Descent<'t> {
 
     /// `kw_WORD = @{ "WORD" ~ !wc }`.
     fn keyword(&mut self, word: &str) -> Option<()> {
-        let end = self.pos + word.len();
-        if self.bytes[self.pos..].starts_with(word.as_bytes())
-            && !self.bytes.get(end).copied().is_some_and(is_wc)
-        {
-            self.pos = end;
+        if self.is_keyword(word) {
+            self.pos += word.len();
             Some(())
         } else {
             self.fail()
@@ -394,8 +391,12 @@ impl<'t> Descent<'t> {
     }
 
     fn is_keyword(&self, word: &str) -> bool {
+        let word = word.as_bytes();
         let end = self.pos + word.len();
-        self.bytes[self.pos..].starts_with(word.as_bytes())
+        // The first byte alone first: most tests fail at it (a keyword is tested where a name
+        // or another keyword may stand).
+        self.bytes.get(self.pos) == word.first()
+            && self.bytes.get(self.pos..end) == Some(word)
             && !self.bytes.get(end).copied().is_some_and(is_wc)
     }
 
@@ -439,9 +440,14 @@ impl<'t> Descent<'t> {
             .position(|b| *b == b'\r' || *b == b'\n')
             .unwrap_or(rest.len());
         self.pos += length;
-        let text = &self.text[start + 1..self.pos];
+        // Most comments end in a byte that is no whitespace: nothing to trim, and the text is
+        // made from its range as a name is (no copy of variable length).
+        let end = match self.bytes[self.pos - 1] {
+            b'!'..=b'~' => self.pos,
+            _ => start + 1 + self.text[start + 1..self.pos].trim_end().len(),
+        };
         Some(Comment {
-            text: SmallString::new(text.trim_end()),
+            text: SmallString::from_range(self.text, start + 1, end),
             span: self.span_from(start),
         })
     }
@@ -1362,14 +1368,14 @@ impl<'t> Descent<'t> {
         let args = self.arguments.since(first_arg);
         self.ws();
         // A word consumes nothing when it fails: no attempt to give anything back.
-        let flag = if self.is_keyword("until") {
-            None
-        } else {
-            self.word()
-        };
+        let at_until = self.is_keyword("until");
+        let flag = if at_until { None } else { self.word() };
         self.ws();
-        // Most calls without an `until` are told by their next byte, without an attempt.
-        let until = if self.peek() == Some(b'u') {
+        // Most calls without an `until` are told by their next byte, without an attempt; the
+        // keyword found before the flag is not compared again.
+        let until = if at_until {
+            self.attempt(Self::until_at_keyword)
+        } else if self.peek() == Some(b'u') {
             self.attempt(Self::until)
         } else {
             self.failed_here();
@@ -1407,6 +1413,13 @@ impl<'t> Descent<'t> {
     /// `until_clause = { kw_until ~ condition }`.
     fn until(&mut self) -> Option<Condition> {
         self.keyword("until")?;
+        self.ws();
+        self.condition()
+    }
+
+    /// [`Descent::until`] where its keyword is known to start.
+    fn until_at_keyword(&mut self) -> Option<Condition> {
+        self.pos += "until".len();
         self.ws();
         self.condition()
     }
