@@ -14,6 +14,15 @@ use super::types::{same_task_condition, same_task_value};
 /// little more to check.
 const REMEMBERED: usize = 16;
 
+/// How many buckets the remembered calls' keys are counted in, by their top bits (which the
+/// hash's last multiplication mixes best).
+const KEY_BUCKETS: usize = 64;
+
+/// The bucket of `key`.
+fn bucket(key: u64) -> usize {
+    (key >> (u64::BITS - KEY_BUCKETS.trailing_zeros())) as usize
+}
+
 /// For each statement of a task's body, in order, the earlier statement it repeats (the first
 /// of its kind, which repeats none), if any.
 #[derive(Debug, Default)]
@@ -28,6 +37,9 @@ impl Repeats {
         // first once there are `REMEMBERED`.
         let mut recent: Vec<(u64, usize, &str)> = Vec::new();
         let mut oldest = 0;
+        // How many of them have a key in each bucket: a call whose bucket holds none is new
+        // without a search (most of a task whose calls all differ).
+        let mut in_bucket = [0u8; KEY_BUCKETS];
         let mut earlier = Vec::with_capacity(task.body.lines.len());
         for (index, statement) in task_statements(task).enumerate() {
             // A call's tree is its text's (with the spans moved): the same text is the same
@@ -40,15 +52,21 @@ impl Repeats {
                 continue;
             };
             let key = call_key(call, written);
-            let found = recent
-                .iter()
-                .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
-                .map(|(_, seen_index, _)| *seen_index);
+            let found = if in_bucket[bucket(key)] == 0 {
+                None
+            } else {
+                recent
+                    .iter()
+                    .find(|(seen_key, _, seen)| *seen_key == key && *seen == written)
+                    .map(|(_, seen_index, _)| *seen_index)
+            };
             earlier.push(found);
             if found.is_none() {
+                in_bucket[bucket(key)] += 1;
                 if recent.len() < REMEMBERED {
                     recent.push((key, index, written));
                 } else {
+                    in_bucket[bucket(recent[oldest].0)] -= 1;
                     recent[oldest] = (key, index, written);
                     oldest = (oldest + 1) % REMEMBERED;
                 }
@@ -117,8 +135,7 @@ impl<'t> CleanConditions<'t> {
     }
 
     fn written(&self, condition: &Condition) -> Option<&'t str> {
-        let span = condition.span();
-        self.text.get(span.start..span.end)
+        written_in(self.text, condition)
     }
 
     /// Whether `condition` is written as one found clean.
@@ -175,34 +192,44 @@ impl<'p> CleanCalls<'p> {
 /// Whether a task's check of the calls `a` and `b` finds the same: the same skill, flag and
 /// target, arguments of the same names in the same order with values alike
 /// ([`same_task_value`]), and `until`s alike ([`same_task_condition`]) or written the same in
-/// `text` (which their spans point into).
+/// `text` (which their spans point into). Out of line: inlined in [`CleanCalls::contains`],
+/// its search loaded every field of the call before the first compare, for each search.
+#[inline(never)]
 fn same_task_call(a: &Call, b: &Call, text: &str) -> bool {
-    let written = |condition: &Condition| {
-        let span = condition.span();
-        text.get(span.start..span.end)
-    };
     let same_name = |a: &Option<Name>, b: &Option<Name>| match (a, b) {
         (None, None) => true,
         (Some(a), Some(b)) => a.text == b.text,
         _ => false,
     };
-    a.name.text == b.name.text
-        && same_name(&a.target, &b.target)
-        && same_name(&a.flag, &b.flag)
-        && a.args.len() == b.args.len()
-        && a.args
+    if a.name.text != b.name.text
+        || !same_name(&a.target, &b.target)
+        || !same_name(&a.flag, &b.flag)
+    {
+        return false;
+    }
+    // Each pool's range is read once (a read checks that the pool is filled).
+    let (a_args, b_args): (&[Arg], &[Arg]) = (&a.args, &b.args);
+    a_args.len() == b_args.len()
+        && a_args
             .iter()
-            .zip(b.args.iter())
+            .zip(b_args)
             .all(|(a, b)| a.name.text == b.name.text && same_task_value(&a.value, &b.value))
         && match (&a.until, &b.until) {
             (None, None) => true,
             // A condition written the same is the same tree: its text is compared first.
             (Some(a), Some(b)) => {
-                written(a).is_some_and(|written_a| written(b) == Some(written_a))
+                written_in(text, a).is_some_and(|written_a| written_in(text, b) == Some(written_a))
                     || same_task_condition(a, b)
             }
             _ => false,
         }
+}
+
+/// The text of `condition` in `text`, which its span points into.
+#[inline]
+fn written_in<'t>(text: &'t str, condition: &Condition) -> Option<&'t str> {
+    let span = condition.span();
+    text.get(span.start..span.end)
 }
 
 /// Whether `condition` names a parameter anywhere (which a call's binding resolves, so that
