@@ -304,3 +304,33 @@ fn worst_first(gaps: &[f64]) -> Vec<usize> {
     order.sort_by(|&a, &b| gaps[b].abs().total_cmp(&gaps[a].abs()));
     order
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_written_out_cholesky_gives_nalgebras_bits(
+            entries in prop::collection::vec(-10.0f64..10.0, 36),
+            rhs in prop::collection::vec(-10.0f64..10.0, 6),
+            shift in -1.0f64..1.0,
+        ) {
+            let m = na::Matrix6::from_row_slice(&entries);
+            // Positive definite, or (with a negative shift) sometimes not.
+            let matrix = m * m.transpose() + na::Matrix6::identity() * shift;
+            let b = na::Vector6::from_row_slice(&rhs);
+            let ours = cholesky_solve(matrix, b);
+            let theirs = matrix.cholesky().map(|c| c.solve(&b));
+            match (ours, theirs) {
+                (Some(x), Some(y)) => prop_assert_eq!(
+                    x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    y.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                ),
+                (None, None) => {}
+                (x, y) => prop_assert!(false, "ours {:?}, nalgebra's {:?}", x, y),
+            }
+        }
+    }
+}
