@@ -32,7 +32,8 @@ const SAMPLED_PAIRS: usize = 4_000;
 /// How a demonstration's poses were averaged before analysis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Smoothing {
-    /// Frames in the centred window (1: the poses as recorded).
+    /// Frames: the lag over which the stream is noise; each pose is averaged over the frames
+    /// up to half of it before and after (1: the poses as recorded).
     pub window: usize,
 }
 
