@@ -251,6 +251,7 @@ impl Analyzer {
                     scope.spawn(move || work(&mut copy, &mut |_| {}))
                 })
                 .collect();
+            // A copy here too: `self`'s cache is filled by the in-order pass alone.
             let mut taken = work(&mut self.clone(), progress);
             for other in others {
                 taken.extend(
@@ -533,9 +534,9 @@ impl Scene {
     /// [`Scene::load_estimating`] (the recording's penetration measured only when it sets it).
     pub fn load(path: &std::path::Path, tolerance: Option<f64>) -> Result<Scene, AnalysisError> {
         let mut demonstration = crate::observe::load(path)?;
-        crate::observe::smoothing::smooth(&mut demonstration);
         match tolerance.or(demonstration.tolerance) {
             Some(tolerance) => {
+                crate::observe::smoothing::smooth(&mut demonstration);
                 let (held, environment) = polyhedra(&demonstration)?;
                 Scene::assemble(demonstration, held, environment, tolerance)
             }

@@ -313,3 +313,19 @@ fn the_real_recording_with_more_noise_compiles_to_the_papers_seven_statements() 
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+#[test]
+fn a_dense_stream_is_averaged_once_whichever_way_it_is_loaded() {
+    // `apo check` and `apo run` load a scene without asking why its tolerance is what it is;
+    // they must analyse the same averaged poses at the same tolerance as `apo compile` (the
+    // plain load once averaged, then handed the stream to the estimating load to average).
+    let dir = scratch("loaded-once");
+    let scene = write_dense_scene(&dir);
+    let (estimating, choice) =
+        apo::analysis::Scene::load_estimating(&scene, None).expect("the stream loads");
+    let plain = apo::analysis::Scene::load(&scene, None).expect("the stream loads");
+    assert_eq!(choice.smoothing.window, 64);
+    assert_eq!(plain.analyzer.settings().tolerance, choice.value);
+    assert_eq!(plain.demonstration, estimating.demonstration);
+    let _ = std::fs::remove_dir_all(&dir);
+}

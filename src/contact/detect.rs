@@ -99,6 +99,12 @@ impl Taken {
     fn contains(&self, pair: &(ContactKind, Feature, Feature)) -> bool {
         self.0.contains(pair)
     }
+
+    fn insert(&mut self, pair: (ContactKind, Feature, Feature)) {
+        if !self.contains(&pair) {
+            self.0.push(pair);
+        }
+    }
 }
 
 struct Detector<'a> {
@@ -318,9 +324,7 @@ impl<'a> Detector<'a> {
         mut alternatives: Vec<Contact>,
     ) {
         for c in &alternatives {
-            if !self.taken.contains(&c.pair()) {
-                self.taken.0.push(c.pair());
-            }
+            self.taken.insert(c.pair());
         }
         // Alternatives that all share one normal are one half-space: a regular contact.
         let first = alternatives.first().map(|c| c.normal);

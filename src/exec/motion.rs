@@ -809,12 +809,6 @@ impl Interpreter<'_> {
 
     /// The contacts at `pose` (contact detection only: no correction, no indices).
     pub(super) fn detect_at(&self, pose: &Pose) -> contact::ContactSet {
-        let geometry = &self.program.geometry;
-        contact::detect(
-            &geometry.held,
-            &geometry.environment,
-            pose,
-            geometry.analyzer.settings(),
-        )
+        self.program.geometry.analyzer.detect_within_tolerance(pose)
     }
 }

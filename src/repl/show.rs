@@ -2,7 +2,7 @@
 //! the arm's pose, the DOF components, the wrench, the task's listing and the statements run.
 
 use crate::arm::Measurement;
-use crate::contact::{self, ContactSet};
+use crate::contact::ContactSet;
 use crate::dof::DofIndices;
 use crate::exec::{LoadedProgram, StatementReport};
 use crate::lang::ast::Statement;
@@ -29,12 +29,7 @@ pub fn at_pose(indices: &DofIndices, contacts: &ContactSet) -> String {
 /// The contacts within the tolerance at `measurement`'s pose, as detected (with their gaps).
 pub fn contacts(program: &LoadedProgram, measurement: &Measurement) -> String {
     let geometry = &program.geometry;
-    let found = contact::detect(
-        &geometry.held,
-        &geometry.environment,
-        &measurement.pose,
-        geometry.analyzer.settings(),
-    );
+    let found = geometry.analyzer.detect_within_tolerance(&measurement.pose);
     if found.contacts.is_empty() {
         return format!(
             "no contact within the {} mm tolerance at the arm's pose\n",

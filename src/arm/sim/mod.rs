@@ -92,6 +92,8 @@ pub struct SimArm {
     environment: Polyhedron,
     settings: SimSettings,
     detection: ContactSettings,
+    /// The environment's part of detection, worked out once: detection runs every tick.
+    environment_geometry: contact::EnvironmentGeometry,
     hand: Pose,
     object: Pose,
     time: f64,
@@ -123,6 +125,7 @@ impl SimArm {
             angle_tolerance: 3f64.to_radians(),
         };
         SimArm {
+            environment_geometry: contact::EnvironmentGeometry::new(&environment, &detection),
             held,
             environment,
             settings,
@@ -264,7 +267,13 @@ impl SimArm {
     /// The linearised contact constraints at the object's pose.
     fn constraints(&mut self) {
         self.rows.clear();
-        let set = contact::detect(&self.held, &self.environment, &self.object, &self.detection);
+        let set = contact::detect_prepared(
+            &self.held,
+            &self.environment,
+            &self.environment_geometry,
+            &self.object,
+            &self.detection,
+        );
         let origin = self.object.translation.vector;
         // The rate at which the contact point moves along `d` per unit twist (rotation scaled).
         let along = |point: &crate::geom::Point, d: &Vector| {
