@@ -405,7 +405,8 @@ pub enum ToleranceSource {
     Given,
     /// The scene file's `tolerance`.
     Scene,
-    /// [`PENETRATION_MARGIN`] times the recording's deepest penetration.
+    /// [`PENETRATION_MARGIN`] times the recording's deepest penetration, or times the deepest
+    /// the frames' jitter predicts when that is less (see [`JitterBound`]).
     Estimated,
 }
 
@@ -418,6 +419,42 @@ pub struct ToleranceChoice {
     pub penetration: crate::observe::noise::Penetration,
     /// How the poses were averaged before the penetration was measured and the frames analysed.
     pub smoothing: crate::observe::smoothing::Smoothing,
+    /// The noise the recorded frames' jitter shows, when the poses are as recorded (averaged
+    /// poses are no longer independent from frame to frame).
+    pub jitter: Option<JitterBound>,
+}
+
+/// What the frames' jitter predicts for the deepest penetration. The deepest of a few dozen
+/// frames is erratic; the jitter, read from every frame, is not. An estimate is never above
+/// [`PENETRATION_MARGIN`] times the predicted depth, nor below the deepest penetration seen
+/// (parts cannot interpenetrate, so that much is tracking error for certain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JitterBound {
+    /// Scene units: the tracking noise's standard deviation ([`crate::observe::noise::jitter`]).
+    pub sigma: f64,
+    /// Scene units: the median deepest penetration such noise gives over the penetrating
+    /// frames ([`crate::observe::noise::expected_deepest`]).
+    pub deepest: f64,
+}
+
+impl ToleranceChoice {
+    /// The estimate for a recording with `penetration` and `jitter`, in scene units.
+    fn estimate(
+        penetration: &crate::observe::noise::Penetration,
+        jitter: Option<JitterBound>,
+        least: f64,
+    ) -> f64 {
+        let seen = PENETRATION_MARGIN * penetration.depth;
+        let predicted = jitter.map_or(seen, |bound| PENETRATION_MARGIN * bound.deepest);
+        seen.min(predicted).max(penetration.depth).max(least)
+    }
+
+    /// Whether the jitter's prediction, not the deepest frame, set the estimate.
+    fn bounded_by_jitter(&self) -> bool {
+        self.source == ToleranceSource::Estimated
+            && self.penetration.penetrating > 0
+            && self.value < PENETRATION_MARGIN * self.penetration.depth
+    }
 }
 
 impl ToleranceChoice {
@@ -447,6 +484,15 @@ impl ToleranceChoice {
             ),
             ToleranceSource::Estimated if p.penetrating == 0 => {
                 format!("tolerance {value} {unit}, estimated: the least apo takes, as {shown}")
+            }
+            ToleranceSource::Estimated if self.bounded_by_jitter() => {
+                let jitter = self.jitter.map_or((0.0, 0.0), |j| (j.sigma, j.deepest));
+                format!(
+                    "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration the frames' jitter predicts ({} {unit} for noise of σ {} {unit} over {} penetrating frames), as the deepest of the {poses} ({shown}) is beyond it",
+                    round(jitter.1),
+                    round(jitter.0),
+                    p.penetrating
+                )
             }
             ToleranceSource::Estimated => format!(
                 "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the {poses} ({shown})"
@@ -496,6 +542,10 @@ impl ToleranceChoice {
                 "frames": p.frames,
             },
             "smoothing_window": self.smoothing.window,
+            "jitter": self.jitter.map(|j| serde_json::json!({
+                "sigma": j.sigma,
+                "predicted_deepest_penetration": j.deepest,
+            })),
         })
     }
 }
@@ -560,17 +610,24 @@ impl Scene {
         mut demonstration: crate::observe::Demonstration,
         tolerance: Option<f64>,
     ) -> Result<(Scene, ToleranceChoice), AnalysisError> {
+        let sigma = crate::observe::noise::jitter(&demonstration);
         let smoothing = crate::observe::smoothing::smooth(&mut demonstration);
         // The models as polyhedra first: a model that is no solid is reported as such.
         let (held, environment) = polyhedra(&demonstration)?;
         let penetration = crate::observe::noise::penetration(&demonstration)
             .map_err(|error| AnalysisError::OpenMesh(Box::new(error)))?;
         let metre = 1.0 / demonstration.units.in_metres();
+        let jitter = sigma
+            .filter(|_| smoothing.window == 1)
+            .map(|sigma| JitterBound {
+                sigma,
+                deepest: crate::observe::noise::expected_deepest(sigma, penetration.penetrating),
+            });
         let (value, source) = match (tolerance, demonstration.tolerance) {
             (Some(value), _) => (value, ToleranceSource::Given),
             (None, Some(value)) => (value, ToleranceSource::Scene),
             (None, None) => (
-                (PENETRATION_MARGIN * penetration.depth).max(MINIMUM_TOLERANCE * metre),
+                ToleranceChoice::estimate(&penetration, jitter, MINIMUM_TOLERANCE * metre),
                 ToleranceSource::Estimated,
             ),
         };
@@ -579,6 +636,7 @@ impl Scene {
             source,
             penetration,
             smoothing,
+            jitter,
         };
         let scene = Scene::assemble(demonstration, held, environment, value)?;
         Ok((scene, choice))

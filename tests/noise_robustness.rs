@@ -65,12 +65,12 @@ fn statements_estimating(name: &str, noise: Noise, seed: u64) -> (Vec<Statement>
 
 #[test]
 fn with_the_tolerance_estimated_from_the_recording_every_seed_is_right_up_to_one_millimetre() {
-    // Not yet the square peg at 1 mm / 0.5° (15 of 20 seeds, BENCHMARKS.md): its estimate,
-    // 1.5 × the deepest penetration, reaches 3.5–4.7 mm there, and its rim and walls merge.
+    // The square peg at 1 mm / 0.5° needs the jitter's bound: 1.5 × the deepest penetration
+    // alone reached 4.4–4.8 mm for seeds 8 and 10, and its 5 mm walls came within it.
     let cases = [
         ("t-slot", [(0.5, 0.25), (1.0, 0.5)].as_slice()),
         ("box-corner", [(0.5, 0.25), (1.0, 0.5)].as_slice()),
-        ("square-peg", [(0.5, 0.25)].as_slice()),
+        ("square-peg", [(0.5, 0.25), (1.0, 0.5)].as_slice()),
     ];
     for (name, levels) in cases {
         // The task's sequence: noise-free, at the tolerance its scene declares.

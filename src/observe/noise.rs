@@ -2,6 +2,11 @@
 //! wherever the raw poses push one part into the other, the depth is tracking error: the
 //! deepest such penetration over the recording is a lower bound on the noise along the contact
 //! normals, measured without knowing the task.
+//!
+//! The deepest of a few dozen frames is erratic (the same noise gives one recording twice the
+//! depth of another), so it is checked against the noise the frames' jitter shows: where the
+//! motion is straight over three frames, their second difference is noise alone, and the deepest
+//! penetration such noise would reach over the penetrating frames follows from it.
 
 use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
@@ -13,6 +18,10 @@ use crate::geom::{Pose, TriangleMesh};
 const SAMPLED_FRAMES: usize = 5_000;
 /// Scene units: a vertex this close to the other part's surface lies on it (rounding).
 const ON_SURFACE: f64 = 1e-9;
+
+/// The median length of a 3-D normal vector of unit standard deviation per axis (the square
+/// root of the χ² median with 3 degrees of freedom).
+const UNIT_NORMAL_MEDIAN_LENGTH: f64 = 1.538;
 
 /// How deep the parts penetrate each other over a recording's raw poses.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +79,87 @@ pub fn penetration(demonstration: &Demonstration) -> Result<Penetration, OpenMes
         }
     }
     Ok(penetration)
+}
+
+/// Scene units: the standard deviation of the tracking noise at points on the held part, read
+/// from the second differences of three points on it over successive frames (white noise of σ
+/// per axis gives second differences of √6 σ per axis; their median length is taken, so that
+/// the frames where the motion bends do not count). `None` for fewer than three frames.
+pub fn jitter(demonstration: &Demonstration) -> Option<f64> {
+    let markers = super::smoothing::markers(demonstration);
+    let mut lengths: Vec<f64> = demonstration
+        .frames
+        .windows(3)
+        .flat_map(|w| {
+            markers.map(|m| {
+                let [a, b, c] = [0, 1, 2].map(|i| (w[i].held_in_environment * m).coords);
+                (a - 2.0 * b + c).norm()
+            })
+        })
+        .collect();
+    if lengths.is_empty() {
+        return None;
+    }
+    let middle = lengths.len() / 2;
+    let (_, median, _) = lengths.select_nth_unstable_by(middle, f64::total_cmp);
+    Some(*median / (6f64.sqrt() * UNIT_NORMAL_MEDIAN_LENGTH))
+}
+
+/// Scene units: the median of the deepest of `frames` penetrations by noise of standard
+/// deviation `sigma` (each a half-normal sample: the noise pushes a part in as often as it pulls
+/// it out), `x` with `(2 Φ(x / σ) − 1)^frames = ½`.
+pub fn expected_deepest(sigma: f64, frames: usize) -> f64 {
+    let frames = frames.max(1) as f64;
+    sigma * probit((1.0 + 0.5f64.powf(1.0 / frames)) / 2.0)
+}
+
+/// The standard normal quantile Φ⁻¹(p) for p in (0, 1), by Acklam's rational approximation
+/// (relative error below 1.2e-9).
+fn probit(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.38357751867269e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    const LOW: f64 = 0.02425;
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < LOW {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p <= 1.0 - LOW {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    } else {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    }
 }
 
 /// The deepest of `mesh`'s vertices, placed by `pose` in `solid`'s frame, inside `solid`.
@@ -154,6 +244,47 @@ mod tests {
             (deepest.frame, deepest.penetrating, deepest.frames),
             (4, 3, 6)
         );
+    }
+
+    #[test]
+    fn the_normal_quantile_matches_its_tables() {
+        for (p, x) in [
+            (0.5, 0.0),
+            (0.975, 1.959_963_985),
+            (0.999, 3.090_232_306),
+            (0.01, -2.326_347_874),
+            (0.999_999, 4.753_424_309),
+        ] {
+            assert!((probit(p) - x).abs() < 1e-8, "Φ⁻¹({p}) = {}", probit(p));
+        }
+    }
+
+    #[test]
+    fn the_deepest_of_one_half_normal_sample_is_its_median_and_grows_with_the_frames() {
+        // One sample: the half-normal's median, Φ⁻¹(¾) σ.
+        assert!((expected_deepest(2.0, 1) - 2.0 * 0.674_489_750).abs() < 1e-8);
+        let depths: Vec<f64> = [10, 100, 1_000, 10_000]
+            .map(|n| expected_deepest(1.0, n))
+            .to_vec();
+        assert!(depths.windows(2).all(|w| w[1] > w[0]), "{depths:?}");
+        // Of 26 frames (a sparse recording's penetrating frames) about 2.3 σ.
+        assert!((expected_deepest(1.0, 26) - 2.3).abs() < 0.1);
+    }
+
+    #[test]
+    fn a_still_part_jitters_by_its_tracking_noise() {
+        let mut random = crate::synth::Gaussian::new(7);
+        let mut demonstration = cube_over_table(&[5.0; 400]);
+        for frame in &mut demonstration.frames {
+            let shift = random.vector(0.2);
+            frame.held_in_environment = Pose::translation(shift.x, shift.y, 5.0 + shift.z);
+        }
+        let sigma = jitter(&demonstration).expect("frames");
+        assert!((sigma - 0.2).abs() < 0.02, "σ {sigma}");
+        assert_eq!(jitter(&cube_over_table(&[1.0, 2.0])), None);
+        // A steady motion shows no jitter at all.
+        let steady = cube_over_table(&[1.0, 2.0, 3.0, 4.0]);
+        assert!(jitter(&steady).expect("frames") < 1e-12);
     }
 
     #[test]

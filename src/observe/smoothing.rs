@@ -105,7 +105,7 @@ fn noise_window(tracks: &[[Point; 3]]) -> usize {
 
 /// Three points on the held part, so that turns show as well as shifts: its bounding box's
 /// centre and that centre moved by the box's size along two axes.
-fn markers(demonstration: &Demonstration) -> [Point; 3] {
+pub(crate) fn markers(demonstration: &Demonstration) -> [Point; 3] {
     let vertices = &demonstration.held.mesh.vertices;
     let (low, high) = vertices.iter().fold(
         (
