@@ -672,3 +672,62 @@ impl Scene {
             })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observe::noise::Penetration;
+    use crate::observe::smoothing::Smoothing;
+
+    fn penetration(depth: f64) -> Penetration {
+        Penetration {
+            depth,
+            frame: 15,
+            penetrating: 28,
+            frames: 65,
+        }
+    }
+
+    fn bound(deepest: f64) -> Option<JitterBound> {
+        Some(JitterBound {
+            sigma: 1.0,
+            deepest,
+        })
+    }
+
+    #[test]
+    fn the_jitter_caps_an_erratic_deepest_frame_but_never_below_it() {
+        let estimate = |depth, jitter| ToleranceChoice::estimate(&penetration(depth), jitter, 0.1);
+        // A frame deeper than the noise predicts: 1.5 × the prediction.
+        assert!((estimate(3.148, bound(2.242)) - 1.5 * 2.242).abs() < 1e-12);
+        // A prediction deeper than the deepest frame changes nothing.
+        assert!((estimate(1.875, bound(2.3)) - 1.5 * 1.875).abs() < 1e-12);
+        // Nor is the estimate ever below what the parts did penetrate.
+        assert!((estimate(3.0, bound(1.0)) - 3.0).abs() < 1e-12);
+        // Averaged poses have no bound; a recording without penetration gets the least.
+        assert!((estimate(3.148, None) - 1.5 * 3.148).abs() < 1e-12);
+        assert!((estimate(0.0, bound(0.0)) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_tolerance_line_says_when_the_jitter_set_it() {
+        let choice = |value| ToleranceChoice {
+            value,
+            source: ToleranceSource::Estimated,
+            penetration: penetration(3.148),
+            smoothing: Smoothing::NONE,
+            jitter: bound(2.242),
+        };
+        let line = choice(3.363).describe("mm");
+        assert!(
+            line.contains("the deepest penetration the frames' jitter predicts (2.242 mm for noise of σ 1 mm over 28 penetrating frames)")
+                && line.contains("(3.148 mm at frame 15; 28 of 65 frames penetrate) is beyond it"),
+            "{line}"
+        );
+        let line = choice(1.5 * 3.148).describe("mm");
+        assert!(
+            line.contains("1.5 × the deepest penetration of the raw poses (3.148 mm at frame 15"),
+            "{line}"
+        );
+    }
+}
