@@ -486,13 +486,22 @@ impl ToleranceChoice {
                 format!("tolerance {value} {unit}, estimated: the least apo takes, as {shown}")
             }
             ToleranceSource::Estimated if self.bounded_by_jitter() => {
-                let jitter = self.jitter.map_or((0.0, 0.0), |j| (j.sigma, j.deepest));
-                format!(
-                    "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration the frames' jitter predicts ({} {unit} for noise of σ {} {unit} over {} penetrating frames), as the deepest of the {poses} ({shown}) is beyond it",
-                    round(jitter.1),
-                    round(jitter.0),
+                let (sigma, deepest) = self.jitter.map_or((0.0, 0.0), |j| (j.sigma, j.deepest));
+                let predicted = format!(
+                    "{} {unit} for noise of σ {} {unit} over {} penetrating frames",
+                    round(deepest),
+                    round(sigma),
                     p.penetrating
-                )
+                );
+                if self.value > p.depth {
+                    format!(
+                        "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration the frames' jitter predicts ({predicted}), as the deepest of the {poses} ({shown}) is beyond it"
+                    )
+                } else {
+                    format!(
+                        "tolerance {value} {unit}, estimated: the deepest penetration of the {poses} ({shown}), as the frames' jitter predicts less ({predicted})"
+                    )
+                }
             }
             ToleranceSource::Estimated => format!(
                 "tolerance {value} {unit}, estimated: {PENETRATION_MARGIN} × the deepest penetration of the {poses} ({shown})"
@@ -722,6 +731,13 @@ mod tests {
         assert!(
             line.contains("the deepest penetration the frames' jitter predicts (2.242 mm for noise of σ 1 mm over 28 penetrating frames)")
                 && line.contains("(3.148 mm at frame 15; 28 of 65 frames penetrate) is beyond it"),
+            "{line}"
+        );
+        // Where even the deepest frame is beyond 1.5 × the prediction, it is the tolerance.
+        let line = choice(3.148).describe("mm");
+        assert!(
+            line.starts_with("tolerance 3.148 mm, estimated: the deepest penetration of the raw poses (3.148 mm at frame 15")
+                && line.ends_with("as the frames' jitter predicts less (2.242 mm for noise of σ 1 mm over 28 penetrating frames)"),
             "{line}"
         );
         let line = choice(1.5 * 3.148).describe("mm");

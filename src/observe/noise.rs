@@ -84,15 +84,21 @@ pub fn penetration(demonstration: &Demonstration) -> Result<Penetration, OpenMes
 /// Scene units: the standard deviation of the tracking noise at points on the held part, read
 /// from the second differences of three points on it over successive frames (white noise of σ
 /// per axis gives second differences of √6 σ per axis; their median length is taken, so that
-/// the frames where the motion bends do not count). `None` for fewer than three frames.
+/// the frames where the motion bends do not count). A frame that repeats the one before (a
+/// snapshot held) is one pose, not three noiseless ones. `None` for fewer than three poses.
 pub fn jitter(demonstration: &Demonstration) -> Option<f64> {
     let markers = super::smoothing::markers(demonstration);
-    let mut lengths: Vec<f64> = demonstration
+    let mut poses: Vec<&crate::geom::Pose> = demonstration
         .frames
+        .iter()
+        .map(|f| &f.held_in_environment)
+        .collect();
+    poses.dedup();
+    let mut lengths: Vec<f64> = poses
         .windows(3)
         .flat_map(|w| {
             markers.map(|m| {
-                let [a, b, c] = [0, 1, 2].map(|i| (w[i].held_in_environment * m).coords);
+                let [a, b, c] = [0, 1, 2].map(|i| (w[i] * m).coords);
                 (a - 2.0 * b + c).norm()
             })
         })
@@ -282,6 +288,14 @@ mod tests {
         let sigma = jitter(&demonstration).expect("frames");
         assert!((sigma - 0.2).abs() < 0.02, "σ {sigma}");
         assert_eq!(jitter(&cube_over_table(&[1.0, 2.0])), None);
+        // Each pose held for three frames: the same noise, not a third of it.
+        let mut held = demonstration.clone();
+        held.frames = demonstration
+            .frames
+            .iter()
+            .flat_map(|f| [f.clone(), f.clone(), f.clone()])
+            .collect();
+        assert_eq!(jitter(&held), Some(sigma));
         // A steady motion shows no jitter at all.
         let steady = cube_over_table(&[1.0, 2.0, 3.0, 4.0]);
         assert!(jitter(&steady).expect("frames") < 1e-12);
