@@ -449,11 +449,13 @@ impl ToleranceChoice {
         seen.min(predicted).max(penetration.depth).max(least)
     }
 
-    /// Whether the jitter's prediction, not the deepest frame, set the estimate.
-    fn bounded_by_jitter(&self) -> bool {
-        self.source == ToleranceSource::Estimated
-            && self.penetration.penetrating > 0
-            && self.value < PENETRATION_MARGIN * self.penetration.depth
+    /// The jitter's bound, when it (not 1.5 × the deepest frame) set the estimate.
+    fn set_by_jitter(&self) -> Option<JitterBound> {
+        self.jitter.filter(|_| {
+            self.source == ToleranceSource::Estimated
+                && self.penetration.penetrating > 0
+                && self.value < PENETRATION_MARGIN * self.penetration.depth
+        })
     }
 }
 
@@ -485,12 +487,11 @@ impl ToleranceChoice {
             ToleranceSource::Estimated if p.penetrating == 0 => {
                 format!("tolerance {value} {unit}, estimated: the least apo takes, as {shown}")
             }
-            ToleranceSource::Estimated if self.bounded_by_jitter() => {
-                let (sigma, deepest) = self.jitter.map_or((0.0, 0.0), |j| (j.sigma, j.deepest));
+            ToleranceSource::Estimated if let Some(bound) = self.set_by_jitter() => {
                 let predicted = format!(
                     "{} {unit} for noise of σ {} {unit} over {} penetrating frames",
-                    round(deepest),
-                    round(sigma),
+                    round(bound.deepest),
+                    round(bound.sigma),
                     p.penetrating
                 );
                 if self.value > p.depth {

@@ -87,20 +87,13 @@ pub fn penetration(demonstration: &Demonstration) -> Result<Penetration, OpenMes
 /// the frames where the motion bends do not count). A frame that repeats the one before (a
 /// snapshot held) is one pose, not three noiseless ones. `None` for fewer than three poses.
 pub fn jitter(demonstration: &Demonstration) -> Option<f64> {
-    let markers = super::smoothing::markers(demonstration);
-    let mut poses: Vec<&crate::geom::Pose> = demonstration
-        .frames
-        .iter()
-        .map(|f| &f.held_in_environment)
-        .collect();
-    poses.dedup();
-    let mut lengths: Vec<f64> = poses
+    // The points the averaging follows (its bounding box's centre and two offsets).
+    let mut tracks = super::smoothing::tracks(demonstration);
+    tracks.dedup();
+    let mut lengths: Vec<f64> = tracks
         .windows(3)
         .flat_map(|w| {
-            markers.map(|m| {
-                let [a, b, c] = [0, 1, 2].map(|i| (w[i] * m).coords);
-                (a - 2.0 * b + c).norm()
-            })
+            (0..3).map(move |m| (w[0][m].coords - 2.0 * w[1][m].coords + w[2][m].coords).norm())
         })
         .collect();
     if lengths.is_empty() {
@@ -273,8 +266,9 @@ mod tests {
             .map(|n| expected_deepest(1.0, n))
             .to_vec();
         assert!(depths.windows(2).all(|w| w[1] > w[0]), "{depths:?}");
-        // Of 26 frames (a sparse recording's penetrating frames) about 2.3 σ.
-        assert!((expected_deepest(1.0, 26) - 2.3).abs() < 0.1);
+        // Of 26 frames (a sparse recording's penetrating frames): Φ⁻¹((1 + 2^(−1/26)) / 2) σ,
+        // 2.221 645 σ by Python's `statistics.NormalDist().inv_cdf`.
+        assert!((expected_deepest(1.0, 26) - 2.221_645_398).abs() < 1e-8);
     }
 
     #[test]

@@ -75,7 +75,7 @@ pub fn smooth(demonstration: &mut Demonstration) -> Smoothing {
 }
 
 /// Each frame's markers placed by its relative pose.
-fn tracks(demonstration: &Demonstration) -> Vec<[Point; 3]> {
+pub(crate) fn tracks(demonstration: &Demonstration) -> Vec<[Point; 3]> {
     let markers = markers(demonstration);
     demonstration
         .frames
@@ -105,7 +105,7 @@ fn noise_window(tracks: &[[Point; 3]]) -> usize {
 
 /// Three points on the held part, so that turns show as well as shifts: its bounding box's
 /// centre and that centre moved by the box's size along two axes.
-pub(crate) fn markers(demonstration: &Demonstration) -> [Point; 3] {
+fn markers(demonstration: &Demonstration) -> [Point; 3] {
     let vertices = &demonstration.held.mesh.vertices;
     let (low, high) = vertices.iter().fold(
         (
